@@ -3,7 +3,7 @@
     python examples/opensim_walk_fmu.py [OUT_DIR] [DATA_DIR]
 
 DATA_DIR holds subject01_walk1_JointReaction_pelvis.sto and subject01_walk1_Kinematics.sto
-(default ../shared/data/opensim-gait2392-walk). Prints h_max (mm/Mc) and V (mm^3/Mc) per law.
+(default: the trial shipped in models/opensim/gait2392-walk, CC BY 3.0). Prints h_max (mm/Mc) and V (mm^3/Mc) per law.
 """
 import sys
 from pathlib import Path
@@ -15,7 +15,7 @@ from hipwear.opensim import import_opensim
 
 root = Path(__file__).resolve().parent.parent
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else root / "out" / "examples"
-data = Path(sys.argv[2]) if len(sys.argv) > 2 else root.parent / "shared" / "data" / "opensim-gait2392-walk"
+data = Path(sys.argv[2]) if len(sys.argv) > 2 else root / "models" / "opensim" / "gait2392-walk"
 out.mkdir(parents=True, exist_ok=True)
 
 walk = import_opensim(data / "subject01_walk1_JointReaction_pelvis.sto", data / "subject01_walk1_Kinematics.sto",

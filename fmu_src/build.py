@@ -1,6 +1,7 @@
 """Build HipWear.fmu: stage the slave and a private copy of the core, let pythonfmu package them,
-then finish modelDescription.xml (units, bounds, InitialUnknowns) and, on Linux with a C
-compiler, put hipwear's FMI error shim in front of pythonfmu's binary (see shim/fmi2_error_shim.c).
+then finish modelDescription.xml (units, bounds, InitialUnknowns), record the Python that the FMU
+starts in hosts without one (resources/hipwear_python.txt) and, on Linux with a C compiler, make
+hipwear's FMI runtime (runtime/hipwear_fmi2.c) the FMU's binary in place of pythonfmu's.
 
 The slave module and the bundled core get versioned names that no other FMU uses
 (`hipwear_fmu_HipWear_v<version>`, `hipwear_fmu_core_v<version>`): pythonfmu imports the slave
@@ -17,6 +18,7 @@ import subprocess
 import sys
 import tempfile
 import zipfile
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -39,7 +41,7 @@ def stage(staging: Path, slave_source: Path, slave_module: str, core_module: str
     from hipwear.data import models_dir
     core_dst = staging / core_module
     shutil.copytree(_core_dir(), core_dst, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "models"))
-    shutil.copytree(models_dir(), core_dst / "models", ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(models_dir(), core_dst / "models", ignore=shutil.ignore_patterns("__pycache__", "opensim"))
     src = slave_source.read_text(encoding="utf-8")
     new, n = re.subn(r'^CORE = "hipwear".*$', f'CORE = "{core_module}"', src, count=1, flags=re.M)
     if n != 1:
@@ -85,44 +87,76 @@ def hipwear_units_and_bounds() -> tuple[dict, dict]:
     return units, bounds
 
 
-def rewrite_fmu(fmu: Path, transform, renames: dict[str, str] | None = None,
-                extra: dict[str, bytes] | None = None) -> None:
-    """Rewrite the FMU zip: modelDescription.xml through transform(old bytes), members renamed,
-    extra members added."""
-    renames = renames or {}
+def rewrite_fmu(fmu: Path, transform, replace: dict[str, bytes] | None = None) -> None:
+    """Rewrite the FMU zip: modelDescription.xml through transform(old bytes), the members named in
+    `replace` replaced (or added) with the given bytes."""
+    replace = dict(replace or {})
     tmp = fmu.with_suffix(".tmp")
     with zipfile.ZipFile(fmu) as zin, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zout:
         for item in zin.infolist():
+            if item.filename in replace:
+                continue
             data = zin.read(item.filename)
             if item.filename == "modelDescription.xml":
                 data = transform(data)
-            if item.filename in renames:
-                item = zipfile.ZipInfo(renames[item.filename], date_time=item.date_time)
-                item.external_attr = 0o755 << 16
             zout.writestr(item, data)
-        for name, data in (extra or {}).items():
+        for name, data in replace.items():
             info = zipfile.ZipInfo(name, date_time=(2026, 1, 1, 0, 0, 0))
             info.external_attr = 0o755 << 16
             zout.writestr(info, data)
     tmp.replace(fmu)
 
 
-SHIM_SOURCE = HERE / "shim" / "fmi2_error_shim.c"
+RUNTIME_SOURCE = HERE / "runtime" / "hipwear_fmi2.c"
 
 
-def compile_shim(workdir: Path) -> bytes | None:
-    """The linux64 error shim (shim/fmi2_error_shim.c) compiled with the C compiler found, or None
-    (then the FMU keeps pythonfmu's binary alone: refused steps stay fmi2Discard)."""
+def python_environment() -> dict[str, list[str]]:
+    """What the FMU's runtime needs to start this Python from a host that has none: its shared
+    library, its home (prefix) and the site-packages holding numpy and scipy; written to
+    resources/hipwear_python.txt (HIPWEAR_PYTHON_LIBRARY, _HOME and _PATH override it)."""
+    import site
+    import sysconfig
+    libdir = sysconfig.get_config_var("LIBDIR") or ""
+    library = ""
+    for name in (sysconfig.get_config_var("INSTSONAME"), sysconfig.get_config_var("LDLIBRARY")):
+        if name and ".so" in name:
+            candidate = Path(libdir) / name
+            if candidate.exists():
+                library = str(candidate)
+                break
+    paths: list[str] = []
+    for p in (sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"], *site.getsitepackages()):
+        if p not in paths and Path(p).is_dir():
+            paths.append(p)
+    return {"library": [library] if library else [], "home": [sys.base_prefix], "path": paths}
+
+
+def python_environment_text() -> bytes:
+    lines = ["# The Python that HipWear's runtime starts when the host runs none (recorded at build time).",
+             "# Edit it, or set HIPWEAR_PYTHON_LIBRARY, HIPWEAR_PYTHON_HOME, HIPWEAR_PYTHON_PATH (':'-separated)."]
+    for key, values in python_environment().items():
+        lines += [f"{key}={v}" for v in values]
+    return ("\n".join(lines) + "\n").encode()
+
+
+def compile_runtime(workdir: Path, kind: str, guid: str, slave_module: str, core_module: str) -> bytes | None:
+    """hipwear's FMI runtime (runtime/hipwear_fmi2.c) compiled for this FMU, or None where there is
+    no C compiler or not Linux (then the FMU keeps pythonfmu's binary and its limits)."""
     if not sys.platform.startswith("linux"):
         return None
     cc = shutil.which("cc") or shutil.which("gcc") or shutil.which("clang")
     if cc is None:
         return None
-    out = workdir / "shim.so"
-    r = subprocess.run([cc, "-shared", "-fPIC", "-O2", "-fvisibility=hidden", "-o", str(out), str(SHIM_SOURCE), "-ldl"],
-                       capture_output=True, text=True)
+    for text in (guid, slave_module, core_module):
+        if not re.fullmatch(r"[{}0-9A-Za-z_.-]+", text):
+            raise RuntimeError(f"unexpected characters in {text!r} for the FMU runtime")
+    out = workdir / f"{kind}.so"
+    cmd = [cc, "-shared", "-fPIC", "-O2", "-fvisibility=hidden", "-o", str(out), str(RUNTIME_SOURCE),
+           f'-DHW_GUID="{guid}"', f'-DHW_ENTRY="{core_module}.fmi_boundary"', f'-DHW_SLAVE="{slave_module}"',
+           "-ldl", "-lpthread"]
+    r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
-        raise RuntimeError(f"compiling the FMI error shim failed:\n{r.stderr}")
+        raise RuntimeError(f"compiling the FMU runtime failed:\n{r.stderr}")
     return out.read_bytes()
 
 
@@ -136,12 +170,12 @@ KINDS = {"HipWear": (HERE / "hipwear_slave.py", hipwear_units_and_bounds),
          "GaitDriver": (HERE / "gait_driver_slave.py", gait_driver_units_and_bounds)}
 
 
-def build_fmu(output: str | Path = "dist/HipWear.fmu", kind: str = "HipWear", error_shim: bool = True) -> Path:
+def build_fmu(output: str | Path = "dist/HipWear.fmu", kind: str = "HipWear", runtime: bool = True) -> Path:
     """Build the FMU of `kind` ('HipWear' or 'GaitDriver') at `output` and return its path.
 
-    error_shim: on Linux with a C compiler, the FMU's binary is hipwear's shim around pythonfmu's
-    library (fmu_src/shim/fmi2_error_shim.c): refused steps and refused parameters return fmi2Error,
-    and warnings and errors reach the master's logger with logging off too."""
+    runtime: on Linux with a C compiler, the FMU's linux64 binary is hipwear's FMI runtime
+    (fmu_src/runtime/hipwear_fmi2.c), which finds its Python by itself, never finalises it, and
+    answers every refusal with fmi2Error and a log line; otherwise pythonfmu's binary is kept."""
     from .model_description import finish
     if kind not in KINDS:
         raise ValueError(f"kind = {kind!r} is invalid: valid is one of {', '.join(KINDS)}")
@@ -155,13 +189,13 @@ def build_fmu(output: str | Path = "dist/HipWear.fmu", kind: str = "HipWear", er
         slave = stage(staging, slave_source, slave_module, core_module)
         built = run_pythonfmu(slave, staging / core_module, Path(tmp) / "out")
         units, bounds = units_and_bounds()
-        renames, extra = {}, {}
-        shim = compile_shim(Path(tmp)) if error_shim else None
-        if shim is not None:
-            lib = f"binaries/linux64/{kind}.so"
-            renames[lib] = f"binaries/linux64/{kind}_pythonfmu.so"
-            extra[lib] = shim
-        rewrite_fmu(built, lambda b: finish(b, units, bounds), renames, extra)
+        with zipfile.ZipFile(built) as z:
+            guid = ET.fromstring(z.read("modelDescription.xml")).get("guid", "")
+        replace = {"resources/hipwear_python.txt": python_environment_text()}
+        binary = compile_runtime(Path(tmp), kind, guid, slave_module, core_module) if runtime else None
+        if binary is not None:
+            replace[f"binaries/linux64/{kind}.so"] = binary
+        rewrite_fmu(built, lambda b: finish(b, units, bounds), replace)
         shutil.move(str(built), output)
     return output
 

@@ -9,22 +9,24 @@ that end before it are a pre-roll (inputs checked, nothing booked), a step acros
 it on. A one-step pre-roll lets masters that hand values over one step late (fmpy.ssp) deliver the
 activity's first sample to the first booked step.
 
-Error handling: pythonfmu turns every Python exception into fmi2Fatal and lets only do_step
-report a non-OK status (fmi2Discard when it returns False). So nothing here raises: an invalid
-parameter (found at exit_initialization_mode), a NaN or infinite input, a non-positive step or
-an unknown name is logged with status fmi2Error (variable, value, valid range) and the step is
-refused; nothing already accumulated changes, and the instance goes on once the input is valid
-again. hipwear's shim in front of pythonfmu's binary (shim/fmi2_error_shim.c) turns those into
-fmi2Error returns: of fmi2ExitInitializationMode for a refused parameter, of fmi2DoStep for a
-refused step (this slave refuses a step only for an error), and forwards warnings and errors to
-the master's logger even with logging off. Built without a C compiler, the FMU lacks the shim and
-refused steps return fmi2Discard.
+Error handling: nothing here raises. An invalid parameter (found at exit_initialization_mode), a
+NaN, infinite or out-of-bound input, a step longer than MAX_STEP_CYCLES cycle periods or an unknown
+name is logged with status fmi2Error (variable, value, valid range) and the step is refused;
+nothing already accumulated changes, and the instance goes on once the input is valid again.
+hipwear's FMI runtime (runtime/hipwear_fmi2.c with hipwear.fmi_boundary) turns every call that
+logged an error into an fmi2Error return and checks value references, types, what may be set when
+and the life cycle before anything reaches this class. Built without a C compiler, the FMU keeps
+pythonfmu's binary: refused steps are then fmi2Discard and other failures fmi2Fatal.
+
+State: `_get_fmu_state` gives plain data (parameters, outputs, the accumulator's state; no code,
+no pickle: hipwear.state_codec writes it); `_set_fmu_state` restores it into an instance with the
+same parameters, or into one not yet initialised (which then takes the saved parameters), and
+refuses a state of other parameters, naming the first that differs.
 """
 from __future__ import annotations
 
 import importlib
 import math
-import pickle
 import traceback
 from pathlib import Path
 
@@ -36,7 +38,14 @@ core = importlib.import_module(CORE)
 output = importlib.import_module(CORE + ".output")
 tables = importlib.import_module(CORE + ".tables")
 parameters = importlib.import_module(CORE + ".parameters")
+accumulator = importlib.import_module(CORE + ".accumulator")
+state_codec = importlib.import_module(CORE + ".state_codec")
+errors = importlib.import_module(CORE + ".errors")
 importlib.import_module(CORE + ".contact.fitted")
+
+#: a step may span at most this many cycle periods: a step answers in bounded time (longer
+#: spans of real cycles are booked with cycles_per_period, not with longer steps)
+MAX_STEP_CYCLES = 100.0
 
 INPUTS = ("load_x", "load_y", "load_z", "omega_x", "omega_y", "omega_z")
 STRING_PARAMETERS = ("side", "contact_model", "cross_shear_definition", "cross_shear_weighting")
@@ -57,7 +66,6 @@ class HipWear(Fmi2Slave):
         self._error: str | None = None
         self._acc = None
         self._start_time = 0.0
-        self._time = 0.0
         self._outputs: dict[str, float] = {}
         for name in parameters.names():
             setattr(self, name, getattr(defaults, name))
@@ -155,13 +163,18 @@ class HipWear(Fmi2Slave):
     # -------------------------------------------------------------------- FMI life cycle
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._start_time = float(start_time)
-        self._time = float(start_time)
 
     def exit_initialization_mode(self):
         self._initialized = True
         try:
             values = {n: getattr(self, n) for n in parameters.names()}
             prm = core.Parameters(**values)
+            start = self.cycle_start_time
+            if isinstance(start, bool) or not isinstance(start, (int, float)) or not math.isfinite(start):
+                raise errors.ParameterError("cycle_start_time", start, "a finite number", "s")
+            cpp = self.cycles_per_period
+            if isinstance(cpp, bool) or not isinstance(cpp, (int, float)) or not (math.isfinite(cpp) and cpp > 0):
+                raise errors.ParameterError("cycles_per_period", cpp, "a finite number > 0")
             # data from THIS instance's resources: a module cached by an earlier instance may
             # point at an extraction folder that its importer has deleted since
             models = Path(self.resources or "") / CORE / "models"
@@ -186,6 +199,12 @@ class HipWear(Fmi2Slave):
             if not (math.isfinite(step_size) and step_size > 0.0):
                 self._log_error(f"communicationStepSize = {step_size!r} s is invalid: valid is a finite number > 0")
                 return False
+            longest = MAX_STEP_CYCLES * self._acc.params.cycle_period
+            if step_size > longest:
+                self._log_error(f"communicationStepSize = {step_size!r} s is invalid: valid is (0, {longest:g}] s "
+                                f"({MAX_STEP_CYCLES:g} cycle periods; book more real cycles per simulated cycle "
+                                "with cycles_per_period)")
+                return False
             load = [self.load_x, self.load_y, self.load_z]
             omega = [self.omega_x, self.omega_y, self.omega_z]
             t0, t1 = float(current_time), float(current_time) + float(step_size)
@@ -193,14 +212,12 @@ class HipWear(Fmi2Slave):
             tol = 1e-9 * self._acc.params.cycle_period
             if t1 <= start + tol:  # pre-roll: checked, not booked
                 self._acc.validate_step(float(step_size), load, omega)
-                self._time = t1
                 return True
             step = t1 - max(t0, start) if t0 < start - tol else float(step_size)
             seen = len(self._acc.notices)
             self._acc.step(step, load, omega)  # validates; on error nothing changes
             for notice in self._acc.notices[seen:]:
                 self.log(notice, Fmi2Status.warning)
-            self._time = float(current_time) + float(step_size)
             self._refresh(self._acc.current)
             return True
         except Exception as exc:
@@ -251,32 +268,70 @@ class HipWear(Fmi2Slave):
         tables.write_table(path, {k: ("", v) for k, v in cols.items()}, meta, units_in_header=False)
 
     # -------------------------------------------------------------------- FMU state
+    #: the dataclasses a saved state may hold (hipwear.state_codec rebuilds only these)
+    STATE_CLASSES = {"StepState": accumulator.StepState, "CycleResult": accumulator.CycleResult}
+    _STATE_VARS = (*parameters.names(), "wear_law", "cycles_per_period", "result_file", "cycle_start_time")
+
     def _get_fmu_state(self):
-        state = {"vars": {n: getattr(self, n) for n in (*parameters.names(), "wear_law", "cycles_per_period",
-                                                          "result_file", "cycle_start_time", *INPUTS)},
-                 "initialized": self._initialized, "error": self._error, "time": self._time,
-                 "start_time": self._start_time, "outputs": dict(self._outputs),
-                 "acc": self._acc.get_state() if self._acc is not None else None}
-        return state
+        return {"vars": {n: getattr(self, n) for n in (*self._STATE_VARS, *INPUTS)},
+                "initialized": self._initialized, "error": self._error,
+                "start_time": self._start_time, "outputs": dict(self._outputs),
+                "acc": self._acc.get_state() if self._acc is not None else None}
 
     def _set_fmu_state(self, state):
-        for k, v in state["vars"].items():
-            setattr(self, k, v)
-        self._initialized = state["initialized"]
-        self._error = state["error"]
-        self._time = state["time"]
-        self._start_time = state["start_time"]
-        self._outputs = dict(state["outputs"])
-        if state["acc"] is not None:
+        """Restore a state of this instance (or, into an instance not yet initialised, of any
+        instance of this FMU, whose parameters it then takes). Raises StateMismatchError, before
+        changing anything, for a state saved with other parameters, and StateFormatError for a
+        state that lacks what this FMU saves."""
+        try:
+            saved = state["vars"]
+            keys = set(saved)
+            acc_state = state["acc"]
+            initialized, error, start, outs = (state["initialized"], state["error"], state["start_time"],
+                                               state["outputs"])
+        except (KeyError, TypeError) as exc:
+            raise errors.StateFormatError(f"the state lacks {exc}") from None
+        if keys != {*self._STATE_VARS, *INPUTS}:
+            raise errors.StateFormatError(f"the state's variables are not HipWear's: {sorted(keys ^ {*self._STATE_VARS, *INPUTS})}")
+        if self._initialized or self._acc is not None:
+            for name in self._STATE_VARS:
+                mine, theirs = getattr(self, name), saved[name]
+                if mine != theirs and not (isinstance(mine, float) and isinstance(theirs, float)
+                                           and math.isnan(mine) and math.isnan(theirs)):
+                    raise errors.StateMismatchError(
+                        f"it was saved with {name} = {theirs!r}, this instance has {name} = {mine!r}; restore it "
+                        "into an instance with the same parameters, or into a new one before initialization")
+        fresh = None
+        if acc_state is not None:
             if self._acc is None:
-                self._initialized = False
-                self.exit_initialization_mode()
-            self._acc.set_state(state["acc"])
+                # not initialised: become the saved instance (its parameters, its model)
+                trial = type(self)(instance_name=self.instance_name, resources=self.resources, visible=self.visible)
+                for k, v in saved.items():
+                    setattr(trial, k, v)
+                trial._initialized = False
+                trial.exit_initialization_mode()
+                if trial._acc is None:
+                    raise errors.StateMismatchError(f"its parameters do not make a model here: {trial._error}")
+                fresh = trial._acc
+            target = fresh or self._acc
+            target.set_state(acc_state)  # checks names, shapes and types; raises before changing anything
+        for k, v in saved.items():
+            setattr(self, k, v)
+        if fresh is not None:
+            self._acc = fresh
+        elif acc_state is None:
+            self._acc = None  # saved before initialization: exit_initialization_mode builds the model again
+        self._initialized, self._error, self._start_time = bool(initialized), error, float(start)
+        self._outputs = dict(outs)
 
-    @staticmethod
-    def _fmu_state_to_bytes(state) -> bytes:
-        return pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
+    @classmethod
+    def _fmu_state_to_bytes(cls, state) -> bytes:
+        return state_codec.encode(state, {"model": cls.__name__, "model_version": str(cls.version)})
 
-    @staticmethod
-    def _fmu_state_from_bytes(data: bytes):
-        return pickle.loads(data)
+    @classmethod
+    def _fmu_state_from_bytes(cls, data: bytes):
+        header, tree = state_codec.decode(data, cls.STATE_CLASSES)
+        if header.get("model") != cls.__name__ or header.get("model_version") != str(cls.version):
+            raise errors.StateMismatchError(f"the state is of {header.get('model')} {header.get('model_version')}, "
+                                            f"this FMU is {cls.__name__} {cls.version}")
+        return tree

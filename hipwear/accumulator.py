@@ -55,6 +55,14 @@ from .parameters import Parameters
 #: A step ends a cycle if it reaches within this fraction of cycle_period of the cycle end.
 CYCLE_END_TOLERANCE = 1e-9
 
+#: Largest load magnitude a step accepts [N]. The highest hip contact forces measured in vivo are
+#: about 8.7 body weights, when stumbling (Bergmann et al. 2004, Langenbecks Arch Surg 389:53-59):
+#: 12.8 kN for a 150 kg patient. 20 kN is above any hip; larger loads are input errors.
+MAX_LOAD = 20e3
+#: Largest angular-velocity magnitude a step accepts [rad/s]: hip joints turn at most a few rad/s
+#: (about 10 rad/s in sprinting); 50 rad/s (2900 deg/s) is above any hip motion.
+MAX_OMEGA = 50.0
+
 
 def _cross(a: NDArray, b: NDArray) -> NDArray:
     """a x b of two 3-vectors (np.cross costs tens of microseconds per call)."""
@@ -184,7 +192,6 @@ class WearAccumulator:
         self.geometry_depth = np.zeros(n)
         self.creep_depth = np.zeros(n)
         self._since_update = 0.0
-        self._e_prev: NDArray[np.float64] | None = None
         self.history: list[dict] = []
         self._rim_band = self.mesh.theta > self.mesh.coverage - 1.5 * self.params.mesh_resolution
 
@@ -205,6 +212,12 @@ class WearAccumulator:
             for k, comp in enumerate("xyz"):
                 if not math.isfinite(vec[k]):
                     raise ParameterError(f"{name}_{comp}", float(vec[k]), "a finite number", unit)
+        for name, vec, unit, bound, why in (("load", lv, "N", MAX_LOAD, "above any hip contact force measured in vivo"),
+                                            ("omega", wv, "rad/s", MAX_OMEGA, "above any hip motion")):
+            with np.errstate(over="ignore"):
+                size = float(np.linalg.norm(vec))
+            if not size <= bound:
+                raise ParameterError(f"|{name}|", float(f"{size:.6g}"), f"at most {bound:g} {unit} ({why})", unit)
         return float(dt), lv, wv
 
     # ------------------------------------------------------------------ stepping
@@ -252,8 +265,7 @@ class WearAccumulator:
         field_p = None
         if f > 0.0 and self.field:
             u = lv / f
-            field_p, centre = self.contact.solve_field(lv, mesh, self.geometry_depth, guess=self._e_prev)
-            self._e_prev = centre
+            field_p, centre = self.contact.solve_field(lv, mesh, self.geometry_depth, guess=self._centre_prev)
             v_centre = np.zeros(3) if self._centre_prev is None else (centre - self._centre_prev) / dt
             self._centre_prev = centre
         elif f > 0.0:
@@ -302,7 +314,7 @@ class WearAccumulator:
         if f > 0.0 and plan["field_p"] is not None:
             p = plan["field_p"]
             touching = p > 0.0
-            e = self._e_prev
+            e = self._centre_prev
             axis = e / np.linalg.norm(e)
             psi = float(np.arccos(np.clip(mesh.normal[touching] @ axis, -1.0, 1.0)).max()) if touching.any() else 0.0
             patch = Patch(f, float(p.max()), psi, float("nan"), float(np.linalg.norm(e)))
@@ -438,13 +450,40 @@ class WearAccumulator:
         return self._t_cycle
 
     # ------------------------------------------------------------------ state
+    #: every attribute that changes while stepping; get_state/set_state copy exactly these
+    STATE_KEYS = ("_int", "_touched", "_t_cycle", "_edge_time", "_extrap_time", "_traces",
+                  "time", "_centre_prev", "wear_depth", "cycles_completed", "last_cycle", "current",
+                  "warned_extrapolation", "notices", "geometry_depth", "creep_depth", "_since_update", "history")
+
     def get_state(self) -> dict:
-        """A deep copy of every piece of mutable state (for FMU get/set state)."""
-        keys = ("_int", "_touched", "_t_cycle", "_edge_time", "_extrap_time", "_traces",
-                "time", "_centre_prev", "wear_depth", "cycles_completed", "last_cycle", "current",
-                "warned_extrapolation", "notices", "geometry_depth", "creep_depth", "_since_update", "_e_prev", "history")
-        return copy.deepcopy({k: getattr(self, k) for k in keys})
+        """A deep copy of every piece of mutable state (for FMU get/set state): plain data only
+        (arrays, numbers, strings, lists, tuples, dicts and the StepState/CycleResult dataclasses)."""
+        return copy.deepcopy({k: getattr(self, k) for k in self.STATE_KEYS})
 
     def set_state(self, state: dict) -> None:
+        """Restore a state of get_state. Raises StateFormatError, changing nothing, where the
+        state lacks a key, has another, or holds arrays of another shape or type than this
+        accumulator's (a state of another mesh or law set)."""
+        from .errors import StateFormatError
+        if not isinstance(state, dict) or set(state) != set(self.STATE_KEYS):
+            got = sorted(state) if isinstance(state, dict) else type(state).__name__
+            raise StateFormatError(f"the accumulator state has keys {got}, expected {sorted(self.STATE_KEYS)}")
+        for k in ("_int", "_touched", "wear_depth", "geometry_depth", "creep_depth"):
+            mine, theirs = getattr(self, k), state[k]
+            if not isinstance(theirs, np.ndarray) or theirs.shape != mine.shape or theirs.dtype != mine.dtype:
+                desc = (f"{theirs.dtype}{list(theirs.shape)}" if isinstance(theirs, np.ndarray)
+                        else type(theirs).__name__)
+                raise StateFormatError(f"the accumulator state's {k.lstrip('_')} is {desc}, this model's is "
+                                       f"{mine.dtype}{list(mine.shape)} (another mesh or set of laws)")
+        for k, kind in (("_t_cycle", float), ("_edge_time", float), ("_extrap_time", float), ("time", float),
+                        ("_since_update", float), ("cycles_completed", int), ("warned_extrapolation", bool),
+                        ("_traces", list), ("notices", list), ("history", list)):
+            if not isinstance(state[k], kind if kind is not float else (int, float)) or \
+                    (kind is int and isinstance(state[k], bool)):
+                raise StateFormatError(f"the accumulator state's {k.lstrip('_')} is a {type(state[k]).__name__}, "
+                                       f"expected a {kind.__name__}")
+        if not isinstance(state["current"], StepState) or not (state["last_cycle"] is None
+                                                                or isinstance(state["last_cycle"], CycleResult)):
+            raise StateFormatError("the accumulator state's current step or last cycle is not of this hipwear")
         for k, v in copy.deepcopy(state).items():
             setattr(self, k, v)

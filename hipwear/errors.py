@@ -37,3 +37,12 @@ class CalibrationError(HipwearError, ValueError):
 
 class FMURunError(HipwearError, RuntimeError):
     """HipWear.fmu refused a step or its initialization under a master: the FMU's messages say why."""
+
+
+class StateFormatError(HipwearError, ValueError):
+    """Saved state bytes are not a hipwear state, are of another format version, or hold
+    something that is not plain data."""
+
+
+class StateMismatchError(HipwearError, ValueError):
+    """A saved state belongs to another run: another hipwear version, model or implant."""

@@ -57,7 +57,7 @@ def _numba_integrate_py(basis, y, shape, p_max, cos_max, s2max, exponent, loaded
     cx = 0.0
     cy = 0.0
     cz = 0.0
-    for i in prange(n):
+    for i in range(n):
         c = basis[i, 0] * y[0, 0] + basis[i, 1] * y[1, 0] + basis[i, 2] * y[2, 0]
         inside = loaded and c > cos_max
         if not inside and not relative:
@@ -103,17 +103,14 @@ def _numba_integrate_py(basis, y, shape, p_max, cos_max, s2max, exponent, loaded
     return total_area
 
 
-def prange(n):  # the plain-Python stand-in; numba compiles the kernel with its own prange
-    return range(n)
-
-
 @functools.cache
-def load_numba_integrate(parallel: bool = False):
-    """The compiled kernel (compiled once per process, on first use), or None without numba."""
+def load_numba_integrate():
+    """The compiled kernel, or None without numba. numba compiles it once and caches the machine
+    code on disk (numba's cache=True: __pycache__ beside this file, or numba's user-wide cache
+    folder where that is not writable, or NUMBA_CACHE_DIR), so only a machine's first process
+    pays the compilation (about 1.5 s)."""
     try:
         import numba
     except ImportError:
         return None
-    import types
-    fn = types.FunctionType(_numba_integrate_py.__code__, {**globals(), "prange": numba.prange}, "numba_integrate")
-    return numba.njit(cache=False, nogil=True, parallel=parallel)(fn)
+    return numba.njit(cache=True, nogil=True)(_numba_integrate_py)

@@ -6,7 +6,8 @@ import pytest
 import hipwear as hw
 
 ROOT = Path(__file__).resolve().parent.parent
-SHARED = ROOT.parent / "shared"
+#: the OpenSim trial shipped with the project (CC BY 3.0, attribution in its README)
+OPENSIM_DATA = ROOT / "models" / "opensim" / "gait2392-walk"
 
 
 @pytest.fixture(scope="session")

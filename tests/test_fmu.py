@@ -272,8 +272,10 @@ def test_errors_reach_the_master_with_logging_off(fmu_path):
 
 
 def test_fixed_parameters_cannot_change_after_initialization(fmu_path):
+    from fmpy.fmi1 import FMICallException
     d = Driver(fmu_path, instance="fixed")
-    d.set("head_radius", 0.016)
+    with pytest.raises(FMICallException, match="status 3"):  # fmi2Error, as FMI 2.0 section 4.2.4 asks
+        d.set("head_radius", 0.016)
     assert "fixed parameter" in _messages(d)
     assert d.get("head_radius") == 0.014
     d.close()

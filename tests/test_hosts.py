@@ -1,10 +1,9 @@
-"""Independent masters run HipWear.fmu and agree with fmpy and the batch simulation:
-libcosim (through libcosimpy) and FMI4j (Java), the latter with the README's LD_PRELOAD recipe."""
+"""Independent masters run HipWear.fmu and agree with fmpy and the batch simulation: libcosim
+(through libcosimpy), FMI4j (Java) and fmi-sim (Rust), the last two in a plain shell environment."""
 import csv
 import os
 import shutil
 import subprocess
-import sysconfig
 from pathlib import Path
 
 import pytest
@@ -48,19 +47,16 @@ def test_libcosim_runs_the_fmu_like_fmpy(fmu_path, iso):
         assert got[f"wear_depth_max_{law}"] == pytest.approx(batch.accumulated[law].max(), rel=1e-9)
 
 
-def python_host_environment() -> dict:
-    """The README recipe for non-Python hosts: preload libpython, put numpy/scipy on PYTHONPATH."""
-    libpython = Path(sysconfig.get_config_var("LIBDIR")) / sysconfig.get_config_var("LDLIBRARY")
-    site = sysconfig.get_paths()["purelib"]
-    env = dict(os.environ)
-    env["LD_PRELOAD"] = str(libpython)
-    env["PYTHONPATH"] = site
-    return env
+def plain_environment() -> dict:
+    """The environment of a plain shell: no LD_PRELOAD, no PYTHON* variables (the FMU finds the
+    Python recorded at its build by itself)."""
+    return {k: v for k, v in os.environ.items() if k != "LD_PRELOAD" and not k.startswith(("PYTHON", "VIRTUAL_ENV"))}
 
 
 def test_java_fmi4j_host_runs_the_fmu_like_fmpy(fmu_path, iso, tmp_path):
-    for tool in ("mvn", "javac", "java"):
-        assert shutil.which(tool), f"{tool} is needed for the Java host test (see README)"
+    missing = [tool for tool in ("mvn", "javac", "java") if shutil.which(tool) is None]
+    if missing:
+        pytest.skip(f"the Java host test needs {', '.join(missing)} on the PATH (not found)")
     cp_file = tmp_path / "cp.txt"
     subprocess.run(["mvn", "-q", "-B", "dependency:build-classpath", f"-Dmdep.outputFile={cp_file}"],
                    cwd=JAVA_HOST, check=True, timeout=600)
@@ -78,7 +74,7 @@ def test_java_fmi4j_host_runs_the_fmu_like_fmpy(fmu_path, iso, tmp_path):
     outputs = tmp_path / "out.csv"
     r = subprocess.run(["java", "-cp", f"{classes}:{cp}", "HipWearHost", str(fmu_path), str(inputs), str(outputs),
                         "cup_inclination=0.6108652381980153"],
-                       env=python_host_environment(), capture_output=True, text=True, timeout=180)
+                       env=plain_environment(), capture_output=True, text=True, timeout=180)
     assert r.returncode == 0, r.stderr[-3000:]
     rows = list(csv.DictReader(outputs.open()))
     assert len(rows) == 200 and rows[-1]["cycles_completed"] == "2"

@@ -6,9 +6,8 @@ from hipwear.cli import main
 from hipwear.opensim import (OPENSIM_TO_HIPWEAR, detect_cycle, detect_heel_strikes, import_opensim,
                              read_storage)
 
-from conftest import SHARED
+from conftest import OPENSIM_DATA as DATA
 
-DATA = SHARED / "data" / "opensim-gait2392-walk"
 REACTION = DATA / "subject01_walk1_JointReaction_pelvis.sto"
 COORDS = DATA / "subject01_walk1_Kinematics.sto"
 HEEL_STRIKES = (0.6183, 1.8533)  # from the data's README

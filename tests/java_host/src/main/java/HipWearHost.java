@@ -82,12 +82,10 @@ public final class HipWearHost {
             System.err.println("fmi2Terminate failed: " + slave.getLastStatus());
             System.exit(4);
         }
-        // pythonfmu finalizes the embedded interpreter (Py_FinalizeEx) when the FMU library is
-        // freed; inside a JVM that finalization has crashed intermittently here (a fault in the
-        // interpreter's garbage collection, which the JVM's crash handler then deadlocks on). All
-        // results are written and fmi2Terminate succeeded, so end the JVM without unloading.
-        System.out.flush();
-        System.err.flush();
-        Runtime.getRuntime().halt(0);
+        // a normal exit: hipwear's FMU runtime never finalises the interpreter it embeds, so
+        // nothing of Python's teardown runs while the JVM exits
+        slave.close();
+        fmu.close();
+        System.exit(0);
     }
 }
