@@ -256,13 +256,77 @@ def bench_long_term(rows, short):
                  f"V {1e9 * res.wear_volume('archard_constant'):.0f} mm^3", "<= 5 s"))
 
 
+def _process_seconds(cmd, repeat: int, **kw) -> list[float]:
+    """Wall times of `cmd` run as whole processes, after one untimed warm-up run (which fills the
+    caches: numba's kernel cache, the OS file cache)."""
+    import subprocess
+    subprocess.run(cmd, check=True, capture_output=True, **kw)
+    out = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        subprocess.run(cmd, check=True, capture_output=True, **kw)
+        out.append(time.perf_counter() - t0)
+    return out
+
+
+FMU_SCRIPT = """instantiate {guid} {uri}
+setup 0
+enter
+exit
+setr {load} 2000
+setr {omega} 1.0
+step 0 0.01
+term
+free
+"""
+
+
+def bench_startup(rows, short):
+    """Start-up as whole processes: `hipwear run` on the defaults, and HipWear.fmu loaded by a fresh
+    C host process (tests/c_host, no Python of its own) up to its first step."""
+    import shutil
+    import subprocess
+    import xml.etree.ElementTree as ET
+    import zipfile
+    from hipwear.fmu_src.build import build_fmu
+    repeat = 3 if short else 7
+    exe = [sys.executable, "-m", "hipwear", "run", "--activity", "iso14242-1"]
+    with tempfile.TemporaryDirectory() as tmp:
+        ts = _process_seconds(exe, repeat, cwd=tmp)
+        rows.append(("start-up: `hipwear run` on the defaults, whole process (wall)",
+                     f"median {np.median(ts):.2f} s (min {min(ts):.2f}, max {max(ts):.2f}) of {repeat}",
+                     "", "second run on", "<= 0.4 s"))
+        cc = shutil.which("cc") or shutil.which("gcc")
+        if cc is None:
+            rows.append(("start-up: HipWear.fmu in a fresh C host", "skipped: no C compiler", "", "", "<= 0.5 s"))
+            return
+        host = Path(tmp) / "host"
+        subprocess.run([cc, "-O1", "-o", str(host), str(Path(__file__).resolve().parent.parent / "tests" / "c_host"
+                                                     / "fmi2_script_host.c"), "-ldl"], check=True)
+        fmu = build_fmu(Path(tmp) / "HipWear.fmu")
+        unz = Path(tmp) / "unz"
+        with zipfile.ZipFile(fmu) as z:
+            z.extractall(unz)
+        md = ET.parse(unz / "modelDescription.xml").getroot()
+        vr = {v.get("name"): v.get("valueReference") for v in md.find("ModelVariables")}
+        script = FMU_SCRIPT.format(guid=md.get("guid"), uri=(unz / "resources").as_uri(), load=vr["load_z"],
+                                   omega=vr["omega_y"])
+        env = {k: v for k, v in os.environ.items() if not k.startswith(("PYTHON", "VIRTUAL_ENV", "LD_PRELOAD"))}
+        ts = _process_seconds([str(host), str(unz / "binaries" / "linux64" / "HipWear.so")], repeat,
+                              input=script.encode(), env=env)
+        rows.append(("start-up: HipWear.fmu in a fresh C host process: load, instantiate, initialize, first step",
+                     f"median {np.median(ts):.2f} s (min {min(ts):.2f}, max {max(ts):.2f}) of {repeat}",
+                     "", "second use on", "<= 0.5 s"))
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__.split("\n")[0])
     ap.add_argument("--short", action="store_true", help="small meshes, few repeats (for CI)")
     args = ap.parse_args(argv)
     rows: list[tuple] = []
     steps = [("cross-shear", bench_cross_shear), ("one cycle", bench_cycle), ("scaling", bench_scaling),
-             ("FMU overhead", bench_fmu), ("FE calibration", bench_fe), ("long-term", bench_long_term)]
+             ("FMU overhead", bench_fmu), ("FE calibration", bench_fe), ("long-term", bench_long_term),
+             ("start-up", bench_startup)]
     for k, (name, fn) in enumerate(steps, 1):
         print(f"[{k}/{len(steps)}] {name} ...", file=sys.stderr, flush=True)
         fn(rows, args.short)

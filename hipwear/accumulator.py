@@ -55,6 +55,11 @@ from .parameters import Parameters
 #: A step ends a cycle if it reaches within this fraction of cycle_period of the cycle end.
 CYCLE_END_TOLERANCE = 1e-9
 
+#: Node-steps from which backend "auto" takes numba: about a second of numpy work (30-40 ns per
+#: node-step), against numba's import and cache load (about 0.5 s; 1.5 s to compile the first time
+#: on a machine). Below it, and where the amount of work is unknown (the FMU), numpy runs.
+NUMBA_WORTH = 3e7
+
 #: Largest load magnitude a step accepts [N]. The highest hip contact forces measured in vivo are
 #: about 8.7 body weights, when stumbling (Bergmann et al. 2004, Langenbecks Arch Surg 389:53-59):
 #: 12.8 kN for a 150 kg patient. 20 kN is above any hip; larger loads are input errors.
@@ -129,7 +134,8 @@ class WearAccumulator:
         laws: law names to evaluate (default: all built-ins, one pass gives all).
         cycles_per_period: real gait cycles that one simulated cycle stands for.
         mesh, contact: prebuilt mesh / contact model (default: from params).
-        backend: "auto" (numba where installed and the contact model has a compiled shape, else
+        backend: "auto" (numba where installed, the contact model has a compiled shape and
+            expected_node_steps says the work repays numba's start-up, else
             numpy), "numpy" or "numba" (the two give the same numbers to rounding).
         geometry_law: the law whose wear shapes the worn surface (params.update_interval > 0) and
             the penetration outputs (default liu_cross_shear, else the first law).
@@ -138,7 +144,7 @@ class WearAccumulator:
     def __init__(self, params: Parameters | None = None, laws: Sequence[str] | None = None,
                  cycles_per_period: float = 1.0, mesh: CupMesh | None = None,
                  contact: ContactModel | None = None, backend: str = "auto",
-                 geometry_law: str | None = None) -> None:
+                 geometry_law: str | None = None, expected_node_steps: float | None = None) -> None:
         self.params = params or Parameters()
         if not (math.isfinite(cycles_per_period) and cycles_per_period > 0):
             raise ParameterError("cycles_per_period", cycles_per_period, "(0, inf)")
@@ -164,7 +170,8 @@ class WearAccumulator:
             {"power": SHAPE_POWER, "linear": SHAPE_LINEAR}.get(getattr(self.contact, "shape", None))
         if backend not in ("auto", "numpy", "numba"):
             raise ParameterError("backend", backend, "'auto', 'numpy' or 'numba'")
-        kernel = None if backend == "numpy" or self._shape is None else load_numba_integrate()
+        worth = backend == "numba" or (expected_node_steps is not None and expected_node_steps >= NUMBA_WORTH)
+        kernel = None if backend == "numpy" or self._shape is None or not worth else load_numba_integrate()
         if backend == "numba" and kernel is None:
             raise ParameterError("backend", backend, "'numpy' or 'auto' (numba is not installed, or the contact "
                                  "model has no compiled pressure shape)")

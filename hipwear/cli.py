@@ -47,7 +47,8 @@ def _setup(args, default_activity: str = "iso14242-1") -> tuple:
 
 
 def cmd_run(args) -> int:
-    from .simulation import print_progress, simulate
+    from .progress import Progress
+    from .simulation import simulate
     activity, params, top = _setup(args)
     cycles = float(args.cycles if args.cycles is not None else top.get("cycles", 1e6))
     steps = args.steps_per_cycle or top.get("steps_per_cycle")
@@ -56,7 +57,7 @@ def cmd_run(args) -> int:
         params = params.replace(creep=True)
     if update:
         return _run_long_term(args, activity, params, cycles, float(update), steps)
-    res = simulate(activity, params, cycles=cycles, steps_per_cycle=steps, progress=print_progress)
+    res = simulate(activity, params, cycles=cycles, steps_per_cycle=steps, progress=Progress())
     for w in res.warnings:
         print(f"warning: {w}", file=sys.stderr)
     mc = cycles / 1e6
@@ -96,10 +97,10 @@ def _write_outputs(args, res, summary: dict) -> None:
 
 def _run_long_term(args, activity, params, cycles, update, steps) -> int:
     from .longterm import history_columns, plot_history, simulate_long_term, write_history
-    from .simulation import print_progress
+    from .progress import Progress
     law = args.geometry_law
     res = simulate_long_term(activity, params, cycles=cycles, update_every=update, geometry_law=law,
-                             steps_per_cycle=steps, progress=print_progress)
+                             steps_per_cycle=steps, progress=Progress())
     for w in res.warnings:
         print(f"warning: {w}", file=sys.stderr)
     cols = history_columns(res)

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import minimize_scalar
 
 
 def principal_values(m11: NDArray, m12: NDArray, m22: NDArray) -> tuple[NDArray, NDArray, NDArray]:
@@ -61,6 +60,7 @@ def cross_shear_bruteforce(v: NDArray[np.float64], weight_dt: NDArray[np.float64
     grid = np.linspace(0.0, np.pi, 181)
     k = int(np.argmin([w_perp(a) for a in grid]))
     step = grid[1] - grid[0]  # W_perp is pi-periodic: bracket across 0 and pi too
+    from scipy.optimize import minimize_scalar
     res = minimize_scalar(w_perp, bounds=(grid[k] - step, grid[k] + step), method="bounded",
                           options={"xatol": 1e-12})
     return res.fun / total, float(res.x % np.pi)

@@ -46,3 +46,7 @@ class StateFormatError(HipwearError, ValueError):
 
 class StateMismatchError(HipwearError, ValueError):
     """A saved state belongs to another run: another hipwear version, model or implant."""
+
+
+class MissingExtraError(HipwearError, ImportError):
+    """A command needs an optional dependency that is not installed; the message names the extra."""

@@ -16,12 +16,13 @@ so one (N x 9) @ (9 x 3) product per step gives cos(psi) = n . u and both compon
 """
 from __future__ import annotations
 
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.interpolate import CubicSpline
-from scipy.spatial.transform import Rotation
+
+if TYPE_CHECKING:
+    from scipy.spatial.transform import Rotation
 
 
 def step_matrix(u: NDArray, omega: NDArray, g: NDArray, cup_radius: float) -> NDArray[np.float64]:
@@ -63,6 +64,8 @@ def angular_velocity_from_angles(time: NDArray, angles: NDArray, axes: Sequence[
     Returns:
         (n, 3) angular velocity in the parent frame [rad/s].
     """
+    from scipy.interpolate import CubicSpline
+    from scipy.spatial.transform import Rotation
     t = np.asarray(time, dtype=float)
     q = np.asarray(angles, dtype=float)
     a = np.asarray(axes, dtype=float)
@@ -82,6 +85,7 @@ def angular_velocity_from_angles(time: NDArray, angles: NDArray, axes: Sequence[
 
 def rotation_from_angles(angles: NDArray, axes: Sequence[Sequence[float]]) -> Rotation:
     """R(a1, q1) R(a2, q2) R(a3, q3) for (n, 3) angles [rad] (for checks and plots)."""
+    from scipy.spatial.transform import Rotation
     q = np.asarray(angles, dtype=float)
     a = np.asarray(axes, dtype=float)
     a = a / np.linalg.norm(a, axis=1, keepdims=True)

@@ -82,7 +82,8 @@ def surface_triangles(xc: np.ndarray, yc: np.ndarray) -> np.ndarray:
 def write_vtk(columns: dict[str, np.ndarray], path: str | Path) -> Path:
     """Write maps columns (see module docstring) as a VTK surface for ParaView (via meshio):
     points = node positions [m], triangles over them, every other column as point data."""
-    import meshio
+    from .extras import require
+    meshio = require("meshio", "vtk", "VTK output (--vtk)")
     pos = np.column_stack([columns["x_m"], columns["y_m"], columns["z_m"]])
     tri = surface_triangles(columns["xc_m"], columns["yc_m"])
     skip = {"x_m", "y_m", "z_m", "xc_m", "yc_m"}

@@ -12,7 +12,6 @@ the last simulated cycle and `cycles` only scales them: h(n) = n h(1 cycle).
 from __future__ import annotations
 
 import math
-import sys
 import warnings
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
@@ -139,8 +138,10 @@ def simulate(activity: Activity, params: Parameters | None = None, *, cycles: fl
     act = activity.for_side(params.side)
     times, loads, omegas = act.samples(steps_per_cycle)
     dts = np.diff(np.append(times, times[0] + act.period))
-    acc = WearAccumulator(params, laws=laws, cycles_per_period=cycles_per_period, mesh=mesh, geometry_law=geometry_law)
     total = len(times) * int(cycles_simulated)
+    mesh = mesh or CupMesh.for_parameters(params)
+    acc = WearAccumulator(params, laws=laws, cycles_per_period=cycles_per_period, mesh=mesh, geometry_law=geometry_law,
+                          expected_node_steps=float(total) * mesh.size)
     done = 0
     for _ in range(int(cycles_simulated)):
         for k in range(len(times)):
@@ -165,10 +166,3 @@ def simulate(activity: Activity, params: Parameters | None = None, *, cycles: fl
                   laws=acc.law_names, accumulated={n: acc.wear_depth[k].copy() for k, n in enumerate(acc.law_names)},
                   cycles_simulated=int(cycles_simulated), citations=citations, warnings=messages,
                   history=acc.history)
-
-
-def print_progress(done: int, total: int, stream=sys.stderr) -> None:
-    """A progress callback that prints a percentage line now and then."""
-    step = max(1, total // 10)
-    if done % step == 0 or done == total:
-        print(f"  {100.0 * done / total:5.1f} % ({done}/{total} steps)", file=stream, flush=True)

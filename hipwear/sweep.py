@@ -47,6 +47,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .extras import require
 from .errors import HipwearError
 from .laws import BUILTIN_LAWS
 from .parameters import Parameters, names as parameter_names, read_toml
@@ -182,10 +183,10 @@ def design_cases(sweep: Sweep) -> list[dict]:
         return out
     problem = salib_problem(sweep)
     if sweep.method == "sobol":
-        from SALib.sample import sobol as sobol_sample
+        sobol_sample = require("SALib.sample.sobol", "sweep", "Sobol designs")
         x = sobol_sample.sample(problem, sweep.samples, calc_second_order=False, seed=sweep.seed)
     else:
-        from SALib.sample import morris as morris_sample
+        morris_sample = require("SALib.sample.morris", "sweep", "Morris designs")
         x = morris_sample.sample(problem, sweep.samples, seed=sweep.seed)
     return [dict(zip(names, map(float, row))) for row in x]
 
@@ -304,7 +305,8 @@ def run_sweep(path: str | Path, output: str | Path = "out/sweep", scheduler: str
         else:
             own = None
             if client is None:
-                from dask.distributed import Client, LocalCluster
+                distributed = require("dask.distributed", "sweep", "sweeps on Dask (use --scheduler serial without it)")
+                Client, LocalCluster = distributed.Client, distributed.LocalCluster
                 if scheduler:
                     client = own = Client(scheduler)
                 else:
@@ -347,13 +349,13 @@ def sensitivity(sweep: Sweep, cases: list[dict], rows: list[dict], out: Path) ->
     for o in sweep.outputs:
         y = np.array([float(r[o]) for r in rows])
         if sweep.method == "sobol":
-            from SALib.analyze import sobol
+            sobol = require("SALib.analyze.sobol", "sweep", "Sobol indices")
             si = sobol.analyze(problem, y, calc_second_order=False, seed=sweep.seed)
             for k, n in enumerate(problem["names"]):
                 table.append({"output": o, "parameter": n, "S1": float(si["S1"][k]), "S1_conf": float(si["S1_conf"][k]),
                               "ST": float(si["ST"][k]), "ST_conf": float(si["ST_conf"][k])})
         else:
-            from SALib.analyze import morris
+            morris = require("SALib.analyze.morris", "sweep", "Morris indices")
             x = np.array([[c[n] for n in problem["names"]] for c in cases])
             si = morris.analyze(problem, x, y, seed=sweep.seed)
             for k, n in enumerate(problem["names"]):

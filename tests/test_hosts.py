@@ -72,10 +72,11 @@ def test_java_fmi4j_host_runs_the_fmu_like_fmpy(fmu_path, iso, tmp_path):
             for k in range(len(t)):
                 fh.write(",".join(repr(float(x)) for x in (0.01, *loads[k], *omegas[k])) + "\n")
     outputs = tmp_path / "out.csv"
-    r = subprocess.run(["java", "-cp", f"{classes}:{cp}", "HipWearHost", str(fmu_path), str(inputs), str(outputs),
-                        "cup_inclination=0.6108652381980153"],
-                       env=plain_environment(), capture_output=True, text=True, timeout=180)
-    assert r.returncode == 0, r.stderr[-3000:]
+    for attempt in range(30):  # every run ends with a normal System.exit(0) after fmu.close()
+        r = subprocess.run(["java", "-cp", f"{classes}:{cp}", "HipWearHost", str(fmu_path), str(inputs), str(outputs),
+                            "cup_inclination=0.6108652381980153"],
+                           env=plain_environment(), capture_output=True, text=True, timeout=180)
+        assert r.returncode == 0, (attempt, r.stderr[-3000:])
     rows = list(csv.DictReader(outputs.open()))
     assert len(rows) == 200 and rows[-1]["cycles_completed"] == "2"
     fm = run_fmu(fmu_path, iso, cycles=2)
@@ -83,3 +84,32 @@ def test_java_fmi4j_host_runs_the_fmu_like_fmpy(fmu_path, iso, tmp_path):
         for name in (f"wear_volume_{law}", f"wear_depth_max_{law}"):
             assert float(rows[-1][name]) == pytest.approx(fm[name][-1], rel=1e-12)
             assert float(rows[99][name]) == pytest.approx(fm[name][100], rel=1e-12)
+
+
+def test_fmi_sim_rust_master_runs_the_fmu_like_fmpy(fmu_path, iso, tmp_path):
+    """fmi-sim (a pure-Rust FMI simulator from crates.io, `cargo install fmi-sim`) in a plain
+    environment: the twelve wear outputs equal fmpy's to 1e-9 over one ISO cycle, and ten runs in
+    a row all exit normally."""
+    exe = shutil.which("fmi-sim") or (str(Path.home() / ".cargo/bin/fmi-sim")
+                                      if (Path.home() / ".cargo/bin/fmi-sim").exists() else None)
+    if exe is None:
+        pytest.skip("fmi-sim is not installed (cargo install fmi-sim; .ci/run installs it where cargo is)")
+    t, loads, omegas = iso.samples()
+    inputs = tmp_path / "in.csv"
+    with inputs.open("w") as fh:
+        fh.write("time,load_x,load_y,load_z,omega_x,omega_y,omega_z\n")
+        for k in range(len(t) + 1):
+            j = k % len(t)
+            fh.write(",".join(repr(float(x)) for x in (k * 0.01, *loads[j], *omegas[j])) + "\n")
+    fm = run_fmu(fmu_path, iso, cycles=1)
+    for attempt in range(10):
+        out = tmp_path / f"out{attempt}.csv"
+        r = subprocess.run([exe, "-q", "--model", str(fmu_path), "-i", str(inputs), "-o", str(out), "co-simulation",
+                            "--output-interval", "0.01", "-s", "0", "-f", "1.0"],
+                           env=plain_environment(), capture_output=True, text=True, timeout=120)
+        assert r.returncode == 0, (attempt, r.stderr[-3000:])
+        rows = list(csv.DictReader(out.open()))
+        assert float(rows[-1]["time"]) == pytest.approx(1.0)
+        for law in LAWS:
+            for name in (f"wear_volume_{law}", f"wear_depth_max_{law}"):
+                assert float(rows[-1][name]) == pytest.approx(fm[name][-1], rel=1e-9), (attempt, name)

@@ -24,7 +24,6 @@ import math
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import brentq
 
 from .base import ContactModel, Patch, NO_CONTACT, constrained_modulus, equilibrium_exponent
 from .registry import register_contact_model
@@ -55,6 +54,7 @@ class ElasticFoundation(ContactModel):
         lo, hi = cl + 2.0 * g, 1.5 * cl + 3.0 * g
         if f(lo) >= 0.0:  # load so small that rounding puts the root at the bracket's end
             return lo
+        from scipy.optimize import brentq
         return brentq(f, lo, hi, xtol=1e-16, rtol=4 * np.finfo(float).eps, maxiter=200)
 
     def patch(self, load: float) -> Patch:

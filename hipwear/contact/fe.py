@@ -95,7 +95,8 @@ def shell_mesh(r_in: float, r_out: float, n_theta: int, n_rad: int, solid: bool 
 
 def axisymmetric_stiffness(points: NDArray, triangles: NDArray, youngs: float, poisson: float) -> sp.csr_matrix:
     """Axisymmetric linear-elastic stiffness (2 DOFs per node: u_r = 2i, u_z = 2i + 1) [N/m]."""
-    import skfem as fe
+    from ..extras import require
+    fe = require("skfem", "fe", "the finite-element contact calibration")
     mesh = fe.MeshTri(points, triangles)
     basis = fe.Basis(mesh, fe.ElementVector(fe.ElementTriP1()), intorder=3)
     lam, mu = lame(youngs, poisson)

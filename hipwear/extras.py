@@ -1,0 +1,31 @@
+"""Optional dependencies: each named for the pip extra that brings it.
+
+The core (the model, `hipwear run`, the studies' tables and figures, HipWear.fmu) needs numpy,
+scipy, matplotlib, fmpy and pythonfmu only. The rest is optional:
+
+    fast   numba        compiled per-step kernel (same numbers as numpy, 2-3x faster)
+    fe     scikit-fem   the finite-element contact calibration (`hipwear calibrate-contact`)
+    sweep  dask, SALib  parameter sweeps and sensitivity indices (`hipwear sweep`)
+    vtk    meshio       VTK output for ParaView (`--vtk`)
+
+`require` imports one of them or raises MissingExtraError naming the extra to install.
+"""
+from __future__ import annotations
+
+import importlib
+from types import ModuleType
+
+from .errors import MissingExtraError
+
+#: extra -> the import names it brings
+EXTRAS = {"fast": ("numba",), "fe": ("skfem",), "sweep": ("dask", "distributed", "SALib"), "vtk": ("meshio",)}
+
+
+def require(module: str, extra: str, what: str) -> ModuleType:
+    """Import `module` (from the pip extra `extra`), or raise MissingExtraError saying that `what`
+    needs it and how to install it."""
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise MissingExtraError(f"{what} needs the optional package {module.split('.')[0]}: install it with "
+                                f"pip install 'hipwear[{extra}]'") from None
