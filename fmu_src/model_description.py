@@ -67,6 +67,15 @@ def finish(xml_bytes: bytes, units: dict[str, str], bounds: dict[str, tuple[floa
             typ.set("max", repr(float(hi)) if real is not None else str(int(hi)))
         if real is None:
             continue
+        if real.get("start") is not None:
+            # pythonfmu writes starts with 16 significant digits, which can round past a bound
+            # (cup_coverage: 1.570796326794897 > max pi/2); repr round-trips the exact double
+            start = float(real.get("start"))
+            if lo is not None and start < lo:
+                start = float(lo)
+            if hi is not None and start > hi:
+                start = float(hi)
+            real.set("start", repr(start))
         if name not in units:
             raise KeyError(f"no unit for Real variable {name!r}")
         unit = units[name]

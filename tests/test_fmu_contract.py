@@ -201,3 +201,14 @@ def test_a_pickle_or_garbage_state_is_refused(host, fmu, tmp_path):
     assert statuses[4:6] == [str(ERROR), str(ERROR)], logs
     assert not marker.exists()
     assert any("pickled or foreign states are refused" in m for _, m in logs)
+
+
+def test_every_declared_start_lies_within_its_bounds_as_written(fmu):
+    """A master that sets every declared start must pass initialization (FMI 2.0: min <= start <= max)."""
+    for name, sv in fmu.vars.items():
+        typ = next(iter(sv))
+        if typ.get("start") is None:
+            continue
+        if typ.tag == "Real":
+            start = float(typ.get("start"))
+            assert float(typ.get("min", "-inf")) <= start <= float(typ.get("max", "inf")), name
