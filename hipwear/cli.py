@@ -34,7 +34,28 @@ def _config(path: str | None) -> tuple[dict, dict]:
         return {}, {}
     data = read_toml(path)
     params = data.get("parameters", {})
-    return params, {k: v for k, v in data.items() if k != "parameters"}
+    if not isinstance(params, dict):
+        raise ParameterError("parameters", params, f"a [parameters] table in {path}")
+    top = {k: v for k, v in data.items() if k != "parameters"}
+    for key, value in top.items():
+        if key not in TOP_KEYS:
+            raise ParameterError(key, value, f"not a key of a run file ({path}): valid top-level keys are "
+                                 + ", ".join(sorted(TOP_KEYS)) + ", and a [parameters] table")
+        kind = TOP_KEYS[key]
+        ok = isinstance(value, str) if kind is str else (isinstance(value, kind) and not isinstance(value, bool))
+        if kind is int and isinstance(value, float) and value.is_integer():
+            ok = True
+        if not ok or (kind is not str and not (value > 0 and math.isfinite(value))):
+            want = "a name or a CSV path" if kind is str else ("an integer > 0" if kind is int else "a number > 0")
+            raise ParameterError(key, value, f"{want} (in {path})")
+        if kind is int:
+            top[key] = int(value)
+    return params, top
+
+
+#: top-level keys of a run TOML and their types (cycles and update_every may be written 1e6)
+TOP_KEYS: dict[str, type | tuple[type, ...]] = {"activity": str, "cycles": (int, float), "steps_per_cycle": int,
+                                                "update_every": (int, float)}
 
 
 def _setup(args, default_activity: str = "iso14242-1") -> tuple:
@@ -204,6 +225,8 @@ def cmd_cosimulate(args) -> int:
     from .laws import BUILTIN_LAWS
     from .plots import wear_maps_from_csv
     activity, params, _ = _setup(args)
+    if not isinstance(args.cycles, int) or args.cycles < 1:
+        raise ParameterError("--cycles", args.cycles, "an integer >= 1 (simulated cycles)")
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
     fmu = Path(args.fmu)

@@ -104,3 +104,18 @@ def test_kinematics_study_physics(tmp_path, capsys):
 def test_python_dash_m_works():
     r = subprocess.run([sys.executable, "-m", "hipwear", "--help"], capture_output=True, text=True)
     assert r.returncode == 0 and "compare-laws" in r.stdout
+
+
+@pytest.mark.parametrize("toml, message", [
+    ("cycels = 5\n", "cycels = 5 is invalid: valid is not a key of a run file"),
+    ('cycles = "many"\n', "cycles = 'many' is invalid: valid is a number > 0"),
+    ("cycles = true\n", "cycles = True is invalid"),
+    ("steps_per_cycle = 2.5\n", "steps_per_cycle = 2.5 is invalid: valid is an integer > 0"),
+    ("parameters = 5\n", "parameters = 5 is invalid: valid is a [parameters] table"),
+])
+def test_run_files_with_unknown_keys_or_wrong_types_are_refused(tmp_path, capsys, toml, message):
+    cfg = tmp_path / "run.toml"
+    cfg.write_text(toml)
+    assert main(["run", "--activity", "iso14242-1", "--config", str(cfg)]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
