@@ -172,9 +172,6 @@ class HipWear(Fmi2Slave):
             start = self.cycle_start_time
             if isinstance(start, bool) or not isinstance(start, (int, float)) or not math.isfinite(start):
                 raise errors.ParameterError("cycle_start_time", start, "a finite number", "s")
-            cpp = self.cycles_per_period
-            if isinstance(cpp, bool) or not isinstance(cpp, (int, float)) or not (math.isfinite(cpp) and cpp > 0):
-                raise errors.ParameterError("cycles_per_period", cpp, "a finite number > 0")
             # data from THIS instance's resources: a module cached by an earlier instance may
             # point at an extraction folder that its importer has deleted since
             models = Path(self.resources or "") / CORE / "models"

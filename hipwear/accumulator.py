@@ -64,8 +64,9 @@ NUMBA_WORTH = 3e7
 #: about 8.7 body weights, when stumbling (Bergmann et al. 2004, Langenbecks Arch Surg 389:53-59):
 #: 12.8 kN for a 150 kg patient. 20 kN is above any hip; larger loads are input errors.
 MAX_LOAD = 20e3
-#: Largest angular-velocity magnitude a step accepts [rad/s]: hip joints turn at most a few rad/s
-#: (about 10 rad/s in sprinting); 50 rad/s (2900 deg/s) is above any hip motion.
+#: Largest angular-velocity magnitude a step accepts [rad/s]. The shipped cycles peak at 2.5 rad/s
+#: (ISO 14242-1, ProSim) and 3.0 rad/s (OpenSim walk); 50 rad/s (2900 deg/s), twenty times more,
+#: is no hip motion: larger values are input errors (deg/s given for rad/s, say).
 MAX_OMEGA = 50.0
 
 
@@ -221,8 +222,7 @@ class WearAccumulator:
                     raise ParameterError(f"{name}_{comp}", float(vec[k]), "a finite number", unit)
         for name, vec, unit, bound, why in (("load", lv, "N", MAX_LOAD, "above any hip contact force measured in vivo"),
                                             ("omega", wv, "rad/s", MAX_OMEGA, "above any hip motion")):
-            with np.errstate(over="ignore"):
-                size = float(np.linalg.norm(vec))
+            size = math.hypot(vec[0], vec[1], vec[2])  # inf where the components are finite but the length is not
             if not size <= bound:
                 raise ParameterError(f"|{name}|", float(f"{size:.6g}"), f"at most {bound:g} {unit} ({why})", unit)
         return float(dt), lv, wv

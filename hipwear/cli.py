@@ -42,6 +42,14 @@ def _config(path: str | None) -> tuple[dict, dict]:
             raise ParameterError(key, value, f"not a key of a run file ({path}): valid top-level keys are "
                                  + ", ".join(sorted(TOP_KEYS)) + ", and a [parameters] table")
         kind = TOP_KEYS[key]
+        if kind is dict:  # the [calibration] table of calibrate-contact
+            if not isinstance(value, dict):
+                raise ParameterError(key, value, f"a [{key}] table (in {path})")
+            for sub in value:
+                if sub not in CALIBRATION_KEYS:
+                    raise ParameterError(f"{key}.{sub}", value[sub], f"not a key of [{key}] ({path}): valid are "
+                                         + ", ".join(CALIBRATION_KEYS))
+            continue
         ok = isinstance(value, str) if kind is str else (isinstance(value, kind) and not isinstance(value, bool))
         if kind is int and isinstance(value, float) and value.is_integer():
             ok = True
@@ -55,7 +63,9 @@ def _config(path: str | None) -> tuple[dict, dict]:
 
 #: top-level keys of a run TOML and their types (cycles and update_every may be written 1e6)
 TOP_KEYS: dict[str, type | tuple[type, ...]] = {"activity": str, "cycles": (int, float), "steps_per_cycle": int,
-                                                "update_every": (int, float)}
+                                                "update_every": (int, float), "calibration": dict}
+#: keys of the [calibration] table (hipwear calibrate-contact)
+CALIBRATION_KEYS = ("load_max", "load_step", "n_theta", "n_thickness", "n_head", "head")
 
 
 def _setup(args, default_activity: str = "iso14242-1") -> tuple:

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import importlib
 import math
-import sys
 from array import array
 from typing import Any
 
@@ -43,9 +42,7 @@ class Refused(Exception):
 def instantiate(module: str, instance_name: str, resources: str, visible: int, logging_on: int):
     """fmi2Instantiate: import the slave module from the FMU's resources and make its instance."""
     try:
-        if resources not in sys.path:
-            sys.path.insert(0, resources)
-        mod = importlib.import_module(module)
+        mod = importlib.import_module(module)  # the runtime put `resources` on sys.path
         cls = _slave_class(mod)
         adapter = Boundary(cls, dict(instance_name=instance_name, resources=resources, visible=bool(visible)))
     except Exception as exc:  # noqa: BLE001 - every failure becomes one fmi2Error line
@@ -109,13 +106,13 @@ class Boundary:
         self._logs.clear()
         return out
 
-    def _answer(self, fn, *args) -> tuple[int, Any, tuple | None]:
+    def _answer(self, fn) -> tuple[int, Any, tuple | None]:
         """Run fn; Refused and any exception become fmi2Error with one line; an error the slave
         logged makes the call fmi2Error too."""
         self.drain()
         seen = len(self._logs)
         try:
-            payload = fn(*args)
+            payload = fn()
             self.drain()
             status = ERROR if any(st >= ERROR for st, _, _ in self._logs[seen:]) else OK
         except Refused as exc:
@@ -123,7 +120,8 @@ class Boundary:
             self._logs.append((ERROR, "logStatusError", str(exc)))
         except Exception as exc:  # noqa: BLE001 - a slave bug still must not take the host down
             status, payload = ERROR, None
-            self._logs.append((ERROR, "logStatusError", f"HipWear: {fn.__name__} failed: {type(exc).__name__}: {exc}"))
+            self._logs.append((ERROR, "logStatusError", f"HipWear: {fn.__qualname__.split('.')[1]} failed: "
+                                                    f"{type(exc).__name__}: {exc}"))
         return status, payload, self.take_logs()
 
     def _var(self, vr: int, kind: str, fn: str) -> tuple[str, str, str, str]:
@@ -132,7 +130,7 @@ class Boundary:
             raise Refused(f"HipWear: {fn}: valueReference {vr} is not a variable of this FMU "
                           f"(valid: 0 to {len(self.vars) - 1}, see modelDescription.xml)")
         if v[0] != kind:
-            raise Refused(f"HipWear: {fn}: valueReference {vr} ({v[1]}) is a {v[0]}, not a {kind}: "
+            raise Refused(f"HipWear: {fn}: valueReference {vr} ({v[1]}) is of type {v[0]}, not {kind}: "
                           f"use fmi2{'Set' if fn.startswith('fmi2Set') else 'Get'}{v[0]}")
         return v
 
@@ -223,58 +221,43 @@ class Boundary:
         return OK, None, self.take_logs()
 
     # ------------------------------------------------------------------ values
-    def get_real(self, vrb: bytes):
+    def _get(self, vrb: bytes, kind: str, pack):
+        """fmi2Get<kind>: check every reference, read them from the slave, pack the values."""
         def run():
             vrs = array("I", vrb).tolist()
             for vr in vrs:
-                self._var(vr, "Real", "fmi2GetReal")
-            return array("d", self.slave.get_real(vrs)).tobytes()
+                self._var(vr, kind, f"fmi2Get{kind}")
+            return pack(getattr(self.slave, f"get_{kind.lower()}")(vrs))
         return self._answer(run)
+
+    def _set(self, vrb: bytes, kind: str, values: list):
+        """fmi2Set<kind>: check every reference and what may be set now, then set them."""
+        def run():
+            vrs = array("I", vrb).tolist()
+            self._check_settable(vrs, kind, f"fmi2Set{kind}")
+            getattr(self.slave, f"set_{kind.lower()}")(vrs, values)
+        return self._answer(run)
+
+    def get_real(self, vrb: bytes):
+        return self._get(vrb, "Real", lambda v: array("d", v).tobytes())
 
     def get_integer(self, vrb: bytes):
-        def run():
-            vrs = array("I", vrb).tolist()
-            for vr in vrs:
-                self._var(vr, "Integer", "fmi2GetInteger")
-            return array("i", (int(v) for v in self.slave.get_integer(vrs))).tobytes()
-        return self._answer(run)
+        return self._get(vrb, "Integer", lambda v: array("i", (int(x) for x in v)).tobytes())
 
     def get_boolean(self, vrb: bytes):
-        def run():
-            vrs = array("I", vrb).tolist()
-            for vr in vrs:
-                self._var(vr, "Boolean", "fmi2GetBoolean")
-            return array("i", (1 if v else 0 for v in self.slave.get_boolean(vrs))).tobytes()
-        return self._answer(run)
+        return self._get(vrb, "Boolean", lambda v: array("i", (1 if x else 0 for x in v)).tobytes())
 
     def get_string(self, vrb: bytes):
-        def run():
-            vrs = array("I", vrb).tolist()
-            for vr in vrs:
-                self._var(vr, "String", "fmi2GetString")
-            return tuple(str(v).encode("utf-8") for v in self.slave.get_string(vrs))
-        return self._answer(run)
+        return self._get(vrb, "String", lambda v: tuple(str(x).encode("utf-8") for x in v))
 
     def set_real(self, vrb: bytes, values: bytes):
-        def run():
-            vrs = array("I", vrb).tolist()
-            self._check_settable(vrs, "Real", "fmi2SetReal")
-            self.slave.set_real(vrs, array("d", values).tolist())
-        return self._answer(run)
+        return self._set(vrb, "Real", array("d", values).tolist())
 
     def set_integer(self, vrb: bytes, values: bytes):
-        def run():
-            vrs = array("I", vrb).tolist()
-            self._check_settable(vrs, "Integer", "fmi2SetInteger")
-            self.slave.set_integer(vrs, array("i", values).tolist())
-        return self._answer(run)
+        return self._set(vrb, "Integer", array("i", values).tolist())
 
     def set_boolean(self, vrb: bytes, values: bytes):
-        def run():
-            vrs = array("I", vrb).tolist()
-            self._check_settable(vrs, "Boolean", "fmi2SetBoolean")
-            self.slave.set_boolean(vrs, [v != 0 for v in array("i", values)])
-        return self._answer(run)
+        return self._set(vrb, "Boolean", [v != 0 for v in array("i", values)])
 
     def set_string(self, vrb: bytes, values: tuple):
         def run():

@@ -16,6 +16,8 @@ from pathlib import Path
 
 import pytest
 
+import hipwear.accumulator as hw_acc
+
 HOST_SOURCE = Path(__file__).parent / "c_host" / "fmi2_script_host.c"
 OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
 
@@ -104,8 +106,8 @@ def test_one_hundred_runs_exit_normally(host, fmu):
 @pytest.mark.parametrize("call, message", [
     ("getr 99999", "valueReference 99999 is not a variable"),
     ("setr 99999 1.0", "valueReference 99999 is not a variable"),
-    ("gets @wear_volume", "is a Real, not a String"),
-    ("geti @side", "is a String, not a Integer"),
+    ("gets @wear_volume", "is of type Real, not String"),
+    ("geti @side", "is of type String, not Integer"),
     ("setr @wear_volume 1.0", "is an output and cannot be set"),
     ("setr @head_radius 0.016", "fixed parameter"),
     ("step 0 1e17", "communicationStepSize = 1e+17 s is invalid"),
@@ -163,8 +165,13 @@ def test_states_restore_bit_identically_and_serialize_as_data(host, fmu, tmp_pat
     assert str(ERROR) not in statuses and str(FATAL) not in statuses, logs
     v = run.values
     assert v[0] == v[1] == v[2] and float(v[0]) > 0
-    data = blob.read_bytes()
-    assert data[:2] == b"PK" and b"pickle" not in data  # an .npz of arrays and JSON, see hipwear.state_codec
+    import io
+    import numpy as np
+    from hipwear.state_codec import decode
+    with np.load(io.BytesIO(blob.read_bytes()), allow_pickle=False) as z:  # arrays only, no pickled objects
+        assert "header" in z.files and "tree" in z.files
+    header, tree = decode(blob.read_bytes(), {"StepState": hw_acc.StepState, "CycleResult": hw_acc.CycleResult})
+    assert header["model"] == "HipWear" and tree["slave"]["acc"]["cycles_completed"] == 0
 
 
 def test_a_state_of_other_parameters_is_refused(host, fmu, tmp_path):

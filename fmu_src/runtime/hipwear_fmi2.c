@@ -336,6 +336,17 @@ static Instance *find(fmi2Component c) {
     return found;
 }
 
+/* a new state of `inst` with the adapter's handle `id` (or NULL when out of memory) */
+static State *add_state(Instance *inst, long id) {
+    State *s = (State *)calloc(1, sizeof(State));
+    if (!s) return NULL;
+    s->magic = STATE_MAGIC;
+    s->id = id;
+    s->next = inst->states;
+    inst->states = s;
+    return s;
+}
+
 static State *find_state(Instance *inst, fmi2FMUstate s) {
     for (State *st = inst->states; st; st = st->next)
         if ((void *)st == s) return st;
@@ -344,7 +355,7 @@ static State *find_state(Instance *inst, fmi2FMUstate s) {
 
 /* Forward one message to the master's logger. The message is passed as the format string with
  * every '%' doubled, so that masters that format (most) and masters that print it as is both show it. */
-static void emit(Instance *inst, const fmi2CallbackFunctions *cb, const char *name, int status, const char *category,
+static void emit(const fmi2CallbackFunctions *cb, const char *name, int status, const char *category,
                  const char *msg, int logging_on) {
     if (!cb || !cb->logger) return;
     if (!(logging_on || status >= fmi2Warning)) return;
@@ -358,13 +369,12 @@ static void emit(Instance *inst, const fmi2CallbackFunctions *cb, const char *na
         if (msg[k] == '%') buf[j++] = '%';
     }
     buf[j] = '\0';
-    (void)inst;
     cb->logger(cb->componentEnvironment, name, (fmi2Status)status, category ? category : "logAll", buf);
     free(buf);
 }
 
 static void emit_error(Instance *inst, const char *msg) {
-    if (inst) emit(inst, &inst->cb, inst->name, fmi2Error, "logStatusError", msg, 1);
+    if (inst) emit(&inst->cb, inst->name, fmi2Error, "logStatusError", msg, 1);
 }
 
 /* The text of the pending Python exception (cleared); GIL held. */
@@ -412,7 +422,7 @@ static fmi2Status answer(Instance *inst, const char *what, PyObject *result, PyO
             const char *cat = py.UnicodeAsUTF8(py.TupleGetItem(rec, 1));
             const char *msg = py.UnicodeAsUTF8(py.TupleGetItem(rec, 2));
             if (py.ErrOccurred()) { py.ErrClear(); continue; }
-            emit(inst, &inst->cb, inst->name, (int)st, cat, msg ? msg : "", inst->logging_on);
+            emit(&inst->cb, inst->name, (int)st, cat, msg ? msg : "", inst->logging_on);
         }
     }
     if (payload) {
@@ -448,10 +458,10 @@ static fmi2Status call(Instance *inst, const char *method, PyObject **payload, i
 #define GIL_BEGIN PyGILState_STATE gil__ = py.GILEnsure();
 #define GIL_END py.GILRelease(gil__);
 
-#define CHECK_INSTANCE(c, fname)                                                                               \
-    Instance *inst = find(c);                                                                                  \
-    if (!inst) return fmi2Error; /* not an instance of this FMU (freed, NULL or foreign): nothing to log to */ \
-    (void)fname;
+/* not an instance of this FMU (freed, NULL or foreign): fmi2Error, and no logger to tell */
+#define CHECK_INSTANCE(c)     \
+    Instance *inst = find(c); \
+    if (!inst) return fmi2Error;
 
 static PyObject *vr_bytes(const fmi2ValueReference vr[], size_t n) {
     return py.BytesFromStringAndSize((const char *)vr, (Py_ssize_t)(n * sizeof(fmi2ValueReference)));
@@ -488,18 +498,18 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String 
     char msg[4400];
     if (!callbacks) return NULL; /* FMI 2.0: callbacks are required; there is no logger to tell */
     if (type != fmi2CoSimulation) {
-        emit(NULL, callbacks, iname, fmi2Error, "logStatusError",
+        emit(callbacks, iname, fmi2Error, "logStatusError",
              "HipWear: fmuType is ModelExchange, but this FMU supports only CoSimulation", 1);
         return NULL;
     }
     if (!guid || strcmp(guid, HW_GUID) != 0) {
         snprintf(msg, sizeof msg, "HipWear: fmuGUID %s does not match this FMU's guid %s (modelDescription.xml of "
                                   "another build?)", guid ? guid : "(null)", HW_GUID);
-        emit(NULL, callbacks, iname, fmi2Error, "logStatusError", msg, 1);
+        emit(callbacks, iname, fmi2Error, "logStatusError", msg, 1);
         return NULL;
     }
     if (!resources || !*resources) {
-        emit(NULL, callbacks, iname, fmi2Error, "logStatusError",
+        emit(callbacks, iname, fmi2Error, "logStatusError",
              "HipWear: fmuResourceLocation is empty; the FMU needs its resources folder", 1);
         return NULL;
     }
@@ -510,10 +520,10 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String 
     int ready = py_ready;
     pthread_mutex_unlock(&py_lock);
     if (!ready) {
-        emit(NULL, callbacks, iname, fmi2Error, "logStatusError", py_failure, 1);
+        emit(callbacks, iname, fmi2Error, "logStatusError", py_failure, 1);
         return NULL;
     }
-    if (!ok) emit(NULL, callbacks, iname, fmi2Warning, "logStatusWarning", py_failure, 1);
+    if (!ok) emit(callbacks, iname, fmi2Warning, "logStatusWarning", py_failure, 1);
 
     Instance *inst = (Instance *)calloc(1, sizeof(Instance));
     if (!inst) return NULL;
@@ -563,7 +573,7 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String 
         exception_text(text, sizeof text);
         snprintf(msg, sizeof msg, "HipWear: cannot start the FMU's Python code (%s from %s): %s", HW_ENTRY, res,
                  text);
-        emit(inst, &inst->cb, inst->name, fmi2Error, "logStatusError", msg, 1);
+        emit(&inst->cb, inst->name, fmi2Error, "logStatusError", msg, 1);
         st = fmi2Error;
     } else {
         inst->adapter = NULL;
@@ -614,7 +624,7 @@ EXPORT void fmi2FreeInstance(fmi2Component c) {
 }
 
 EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String categories[]) {
-    CHECK_INSTANCE(c, "fmi2SetDebugLogging")
+    CHECK_INSTANCE(c)
     (void)n;
     (void)categories;
     inst->logging_on = on; /* warnings and errors reach the logger whatever this says */
@@ -623,7 +633,7 @@ EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n,
 
 EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDefined, fmi2Real tol, fmi2Real start,
                                       fmi2Boolean stopDefined, fmi2Real stop) {
-    CHECK_INSTANCE(c, "fmi2SetupExperiment")
+    CHECK_INSTANCE(c)
     fmi2Status st;
     GIL_BEGIN
     st = call(inst, "setup_experiment", NULL, 5, py.LongFromLong(tolDefined ? 1 : 0), py.FloatFromDouble(tol),
@@ -634,7 +644,7 @@ EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDefined, f
 
 #define SIMPLE(fname, method)                     \
     EXPORT fmi2Status fname(fmi2Component c) {    \
-        CHECK_INSTANCE(c, #fname)                 \
+        CHECK_INSTANCE(c)                 \
         fmi2Status st;                            \
         GIL_BEGIN st = call(inst, method, NULL, 0); \
         GIL_END return st;                        \
@@ -645,7 +655,7 @@ SIMPLE(fmi2Terminate, "terminate")
 SIMPLE(fmi2Reset, "reset")
 
 EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSetPrior) {
-    CHECK_INSTANCE(c, "fmi2DoStep")
+    CHECK_INSTANCE(c)
     fmi2Status st;
     GIL_BEGIN
     st = call(inst, "do_step", NULL, 3, py.FloatFromDouble(t), py.FloatFromDouble(h),
@@ -657,7 +667,7 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
 /* getters: the adapter returns the values packed (double, int32) */
 static fmi2Status get_packed(fmi2Component c, const char *method, const fmi2ValueReference vr[], size_t n, void *out,
                              size_t item) {
-    CHECK_INSTANCE(c, method)
+    CHECK_INSTANCE(c)
     if (n == 0) return fmi2OK;
     if (!vr || !out) {
         char msg[200];
@@ -697,7 +707,7 @@ EXPORT fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[],
 }
 
 EXPORT fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]) {
-    CHECK_INSTANCE(c, "fmi2GetString")
+    CHECK_INSTANCE(c)
     if (n == 0) return fmi2OK;
     if (!vr || !v) {
         emit_error(inst, "HipWear: fmi2GetString called with a NULL array");
@@ -732,7 +742,7 @@ EXPORT fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], 
 }
 
 EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]) {
-    CHECK_INSTANCE(c, "fmi2SetReal")
+    CHECK_INSTANCE(c)
     if (n == 0) return fmi2OK;
     if (!vr || !v) { emit_error(inst, "HipWear: fmi2SetReal called with a NULL array"); return fmi2Error; }
     fmi2Status st;
@@ -745,7 +755,7 @@ EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], si
 
 static fmi2Status set_ints(fmi2Component c, const char *method, const fmi2ValueReference vr[], size_t n,
                            const int v[]) {
-    CHECK_INSTANCE(c, method)
+    CHECK_INSTANCE(c)
     if (n == 0) return fmi2OK;
     if (!vr || !v) { emit_error(inst, "HipWear: a set function was called with a NULL array"); return fmi2Error; }
     fmi2Status st;
@@ -763,7 +773,7 @@ EXPORT fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[],
 }
 
 EXPORT fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String v[]) {
-    CHECK_INSTANCE(c, "fmi2SetString")
+    CHECK_INSTANCE(c)
     if (n == 0) return fmi2OK;
     if (!vr || !v) { emit_error(inst, "HipWear: fmi2SetString called with a NULL array"); return fmi2Error; }
     fmi2Status st;
@@ -783,7 +793,7 @@ EXPORT fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], 
 
 /* ------------------------------------------------------------------ FMU states */
 EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
-    CHECK_INSTANCE(c, "fmi2GetFMUstate")
+    CHECK_INSTANCE(c)
     if (!state) { emit_error(inst, "HipWear: fmi2GetFMUstate called with a NULL pointer"); return fmi2Error; }
     State *existing = *state ? find_state(inst, *state) : NULL;
     if (*state && !existing) {
@@ -805,15 +815,9 @@ EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
             existing->id = id;
             if (existing->blob) { py.DecRef(existing->blob); existing->blob = NULL; }
         } else {
-            State *s = (State *)calloc(1, sizeof(State));
+            State *s = add_state(inst, id);
             if (!s) st = fmi2Error;
-            else {
-                s->magic = STATE_MAGIC;
-                s->id = id;
-                s->next = inst->states;
-                inst->states = s;
-                *state = s;
-            }
+            else *state = s;
         }
     }
     if (payload) py.DecRef(payload);
@@ -833,7 +837,7 @@ static State *checked_state(Instance *inst, fmi2FMUstate s, const char *fname) {
 }
 
 EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
-    CHECK_INSTANCE(c, "fmi2SetFMUstate")
+    CHECK_INSTANCE(c)
     State *s = checked_state(inst, state, "fmi2SetFMUstate");
     if (!s) return fmi2Error;
     fmi2Status st;
@@ -844,7 +848,7 @@ EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
 }
 
 EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
-    CHECK_INSTANCE(c, "fmi2FreeFMUstate")
+    CHECK_INSTANCE(c)
     if (!state || !*state) return fmi2OK; /* FMI 2.0: freeing a NULL state does nothing */
     State **pp = &inst->states, *s = NULL;
     for (; *pp; pp = &(*pp)->next)
@@ -885,7 +889,7 @@ static fmi2Status serialize(Instance *inst, State *s) {
 }
 
 EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
-    CHECK_INSTANCE(c, "fmi2SerializedFMUstateSize")
+    CHECK_INSTANCE(c)
     State *s = checked_state(inst, state, "fmi2SerializedFMUstateSize");
     if (!s) return fmi2Error;
     if (!size) { emit_error(inst, "HipWear: fmi2SerializedFMUstateSize called with a NULL size"); return fmi2Error; }
@@ -903,7 +907,7 @@ EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state
 }
 
 EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size) {
-    CHECK_INSTANCE(c, "fmi2SerializeFMUstate")
+    CHECK_INSTANCE(c)
     State *s = checked_state(inst, state, "fmi2SerializeFMUstate");
     if (!s) return fmi2Error;
     if (!bytes && size) { emit_error(inst, "HipWear: fmi2SerializeFMUstate called with a NULL buffer"); return fmi2Error; }
@@ -931,7 +935,7 @@ EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi
 }
 
 EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *state) {
-    CHECK_INSTANCE(c, "fmi2DeSerializeFMUstate")
+    CHECK_INSTANCE(c)
     if (!state || (!bytes && size)) {
         emit_error(inst, "HipWear: fmi2DeSerializeFMUstate called with a NULL pointer");
         return fmi2Error;
@@ -943,15 +947,11 @@ EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[
     if (st < fmi2Error) {
         long id = payload ? py.LongAsLong(payload) : -1;
         if (py.ErrOccurred()) { py.ErrClear(); id = -1; }
-        State *s = id >= 0 ? (State *)calloc(1, sizeof(State)) : NULL;
+        State *s = id >= 0 ? add_state(inst, id) : NULL;
         if (!s) {
             emit_error(inst, "HipWear runtime: the adapter returned no state");
             st = fmi2Error;
         } else {
-            s->magic = STATE_MAGIC;
-            s->id = id;
-            s->next = inst->states;
-            inst->states = s;
             *state = s;
         }
     }
@@ -962,10 +962,10 @@ EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[
 
 /* ------------------------------------------------------------------ what this FMU does not do */
 static fmi2Status unsupported(fmi2Component c, const char *fname, fmi2Status st) {
-    CHECK_INSTANCE(c, fname)
+    CHECK_INSTANCE(c)
     char msg[200];
     snprintf(msg, sizeof msg, "HipWear: %s is not supported by this FMU (see its modelDescription.xml)", fname);
-    emit(inst, &inst->cb, inst->name, st, st >= fmi2Error ? "logStatusError" : "logStatusDiscard", msg, 1);
+    emit(&inst->cb, inst->name, st, st >= fmi2Error ? "logStatusError" : "logStatusDiscard", msg, 1);
     return st;
 }
 
