@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 import hipwear as hw
-from hipwear.cross_shear import cross_shear
+from hipwear.model.cross_shear import cross_shear
 
 
 def best_of(fn, repeat: int) -> float:
@@ -136,7 +136,7 @@ def bench_fmu(rows, short):
     from ctypes import c_double, c_uint
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
-    from hipwear.cosim import run_fmu
+    from hipwear.fmi.cosim import run_fmu
     from hipwear.fmu_src.build import build_fmu
     act = hw.load_activity("iso14242-1")
     t, loads, omegas = act.samples()
@@ -224,13 +224,14 @@ def bench_fmu(rows, short):
 
 def bench_fe(rows, short):
     """FE calibration of the default implant, 0-3000 N in 100 N steps at the converged mesh."""
-    from hipwear.contact.fe import FEMeshSpec, calibrate
+    from hipwear.model.contact.fe import FEMeshSpec, calibrate
     spec = FEMeshSpec(90, 8) if short else FEMeshSpec()
     loads = np.arange(0.0, 3000.0 + 1e-9, 500.0 if short else 100.0)
     t0 = time.perf_counter()
-    res = calibrate(hw.Parameters(), loads, spec, progress=False)
+    res = calibrate(hw.Parameters(), loads, spec)
     dt = time.perf_counter() - t0
-    ef = hw.contact.ElasticFoundation(hw.Parameters())
+    from hipwear.model.contact import ElasticFoundation
+    ef = ElasticFoundation(hw.Parameters())
     t0 = time.perf_counter()
     for f in loads[1:]:
         ef.patch(float(f))
@@ -242,7 +243,7 @@ def bench_fe(rows, short):
 
 def bench_long_term(rows, short):
     """10 Mc with the geometry updated every 0.25 Mc (40 cycles on the worn-surface contact)."""
-    from hipwear.simulation import simulate_long_term
+    from hipwear.model.simulation import simulate_long_term
     act = hw.load_activity("iso14242-1")
     cycles, every = (2e6, 0.5e6) if short else (10e6, 0.25e6)
     prm = hw.Parameters()

@@ -9,9 +9,9 @@ import sys
 from pathlib import Path
 
 import hipwear as hw
-from hipwear.cosim import run_fmu
+from hipwear.fmi.cosim import run_fmu
 from hipwear.fmu_src.build import build_fmu
-from hipwear.opensim import import_opensim
+from hipwear.io.opensim import import_opensim
 
 root = Path(__file__).resolve().parent.parent
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else root / "out" / "examples"

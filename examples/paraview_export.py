@@ -6,10 +6,10 @@ import sys
 from pathlib import Path
 
 import hipwear as hw
-from hipwear.cosim import run_fmu
+from hipwear.fmi.cosim import run_fmu
 from hipwear.fmu_src.build import build_fmu
-from hipwear.output import read_maps, write_vtk
-from hipwear.plots import figures_from_maps
+from hipwear.io.output import read_maps, write_vtk
+from hipwear.studies.plots import figures_from_maps
 
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent.parent / "out" / "examples"
 out.mkdir(parents=True, exist_ok=True)

@@ -11,9 +11,9 @@ import sys
 from pathlib import Path
 
 import hipwear as hw
-from hipwear.cosim import run_fmu
+from hipwear.fmi.cosim import run_fmu
 from hipwear.fmu_src.build import build_fmu
-from hipwear.ssp import fmpy_parameter_set, write_ssp
+from hipwear.fmi.ssp import fmpy_parameter_set, write_ssp
 
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent.parent / "out" / "examples"
 out.mkdir(parents=True, exist_ok=True)

@@ -37,7 +37,7 @@ def module_names(kind: str = "HipWear", version: str | None = None) -> tuple[str
 
 def stage(staging: Path, slave_source: Path, slave_module: str, core_module: str) -> Path:
     """Copy the slave (pointing at the bundled core) and the core with its models/ into staging."""
-    from hipwear.data import models_dir
+    from hipwear.io.data import models_dir
     core_dst = staging / core_module
     shutil.copytree(_core_dir(), core_dst, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "models"))
     shutil.copytree(models_dir(), core_dst / "models", ignore=shutil.ignore_patterns("__pycache__", "opensim"))
@@ -63,8 +63,8 @@ def run_pythonfmu(slave: Path, core_dir: Path, dest: Path) -> Path:
 
 
 def hipwear_units_and_bounds() -> tuple[dict, dict]:
-    """Units and bounds of every HipWear variable, from hipwear.fmu_variables."""
-    from hipwear.fmu_variables import all_variables
+    """Units and bounds of every HipWear variable, from hipwear.fmi.variables."""
+    from hipwear.fmi.variables import all_variables
     units = {v.name: v.unit for v in all_variables() if v.unit}
     bounds = {v.name: (v.min, v.max) for v in all_variables() if v.min is not None or v.max is not None}
     return units, bounds
@@ -135,7 +135,7 @@ def compile_runtime(workdir: Path, kind: str, guid: str, slave_module: str, core
             raise RuntimeError(f"unexpected characters in {text!r} for the FMU runtime")
     out = workdir / f"{kind}.so"
     cmd = [cc, "-shared", "-fPIC", "-O2", "-fvisibility=hidden", "-o", str(out), str(RUNTIME_SOURCE),
-           f'-DHW_GUID="{guid}"', f'-DHW_ENTRY="{core_module}.fmi_boundary"', f'-DHW_SLAVE="{slave_module}"',
+           f'-DHW_GUID="{guid}"', f'-DHW_ENTRY="{core_module}.fmi.boundary"', f'-DHW_SLAVE="{slave_module}"',
            "-ldl", "-lpthread"]
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
@@ -163,7 +163,7 @@ def build_fmu(output: str | Path = "dist/HipWear.fmu", kind: str = "HipWear", ru
     if kind not in KINDS:
         raise ValueError(f"kind = {kind!r} is invalid: valid is one of {', '.join(KINDS)}")
     slave_source, units_and_bounds = KINDS[kind]
-    from ..files import atomic_write, output_file
+    from ..io.files import atomic_write, output_file
     output = Path(output_file(Path(output).resolve(), "--output"))   # checked before the build
     slave_module, core_module = module_names(kind)
     with tempfile.TemporaryDirectory(prefix="hipwear_fmu_") as tmp:

@@ -19,7 +19,7 @@ from pythonfmu.enums import Fmi2Status
 
 CORE = "hipwear"  # replaced by the build with the bundled core's module name
 core = importlib.import_module(CORE)
-activity_mod = importlib.import_module(CORE + ".activity")
+activity_mod = importlib.import_module(CORE + ".io.activities")
 
 OUTPUTS = ("load_x", "load_y", "load_z", "omega_x", "omega_y", "omega_z")
 

@@ -13,13 +13,13 @@ Error handling: nothing here raises. An invalid parameter (found at exit_initial
 NaN, infinite or out-of-bound input, a step longer than MAX_STEP_CYCLES cycle periods or an unknown
 name is logged with status fmi2Error (variable, value, valid range) and the step is refused;
 nothing already accumulated changes, and the instance goes on once the input is valid again.
-hipwear's FMI runtime (runtime/hipwear_fmi2.c with hipwear.fmi_boundary) turns every call that
+hipwear's FMI runtime (runtime/hipwear_fmi2.c with hipwear.fmi.boundary) turns every call that
 logged an error into an fmi2Error return and checks value references, types, what may be set when
 and the life cycle before anything reaches this class. Built without a C compiler, the FMU keeps
 pythonfmu's binary: refused steps are then fmi2Discard and other failures fmi2Fatal.
 
 State: `_get_fmu_state` gives plain data (parameters, outputs, the accumulator's state; no code,
-no pickle: hipwear.state_codec writes it); `_set_fmu_state` restores it into an instance with the
+no pickle: hipwear.io.state_codec writes it); `_set_fmu_state` restores it into an instance with the
 same parameters, or into one not yet initialised (which then takes the saved parameters), and
 refuses a state of other parameters, naming the first that differs.
 """
@@ -37,15 +37,14 @@ from pythonfmu.enums import Fmi2Status
 
 CORE = "hipwear"  # replaced by the build with the bundled core's module name
 core = importlib.import_module(CORE)
-output = importlib.import_module(CORE + ".output")
-tables = importlib.import_module(CORE + ".tables")
+output = importlib.import_module(CORE + ".io.output")
+tables = importlib.import_module(CORE + ".io.tables")
 citations = importlib.import_module(CORE + ".citations")
-parameters = importlib.import_module(CORE + ".parameters")
-accumulator = importlib.import_module(CORE + ".accumulator")
-state_codec = importlib.import_module(CORE + ".state_codec")
+parameters = importlib.import_module(CORE + ".model.parameters")
+accumulator = importlib.import_module(CORE + ".model.accumulator")
+state_codec = importlib.import_module(CORE + ".io.state_codec")
 errors = importlib.import_module(CORE + ".errors")
-fmu_variables = importlib.import_module(CORE + ".fmu_variables")
-importlib.import_module(CORE + ".contact.fitted")
+fmu_variables = importlib.import_module(CORE + ".fmi.variables")
 
 #: a step may span at most this many cycle periods: a step answers in bounded time (longer
 #: spans of real cycles are booked with cycles_per_period, not with longer steps)
@@ -69,7 +68,7 @@ class HipWear(Fmi2Slave):
         self._error: str | None = None
         self._acc: Any = None   # the core's WearAccumulator (imported by name at run time)
         self._outputs: dict[str, float] = {}
-        for v in fmu_variables.parameters():           # one table: hipwear.fmu_variables
+        for v in fmu_variables.parameters():           # one table: hipwear.fmi.variables
             setattr(self, v.name, v.start)
             self._register(TYPES[v.type](v.name, causality=Fmi2Causality.parameter,
                                          variability=Fmi2Variability.fixed, description=v.description), v.name)
@@ -214,7 +213,7 @@ class HipWear(Fmi2Slave):
         out["worn_through"] = self.wear_law in acc.worn_through()
 
     def write_result(self, path: str) -> None:
-        """Maps CSV (format of hipwear.output): accumulated wear depth per law over the booked
+        """Maps CSV (format of hipwear.io.output): accumulated wear depth per law over the booked
         cycles times cycles_per_period; CS, mean pressure and sliding distance of the last cycle."""
         acc = self._acc
         if acc.last_cycle is None:
@@ -232,7 +231,7 @@ class HipWear(Fmi2Slave):
         tables.write_table(path, {k: ("", v) for k, v in cols.items()}, meta, units_in_header=False)
 
     # -------------------------------------------------------------------- FMU state
-    #: the dataclasses a saved state may hold (hipwear.state_codec rebuilds only these)
+    #: the dataclasses a saved state may hold (hipwear.io.state_codec rebuilds only these)
     STATE_CLASSES = accumulator.STATE_CLASSES
     _STATE_VARS = tuple(v.name for v in fmu_variables.parameters())   # every parameter, from the one table
 

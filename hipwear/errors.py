@@ -30,7 +30,7 @@ class ParameterError(HipwearError, ValueError):
 
 
 class TableError(HipwearError, ValueError):
-    """A data file (hipwear.tables format) is malformed: the message names the file and the line."""
+    """A data file (hipwear.io.tables format) is malformed: the message names the file and the line."""
 
 
 class ActivityError(HipwearError, ValueError):

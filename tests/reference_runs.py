@@ -3,7 +3,7 @@ velocity from the plain formulas, without the accumulator's optimisations."""
 import numpy as np
 
 import hipwear as hw
-from hipwear.kinematics import sliding_velocity
+from hipwear.model.kinematics import sliding_velocity
 
 
 def reference_run(params, activity):

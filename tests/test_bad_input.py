@@ -17,8 +17,8 @@ import pytest
 
 import hipwear as hw
 from hipwear.cli import main
-from hipwear.data import activity_path
-from hipwear.sweep import run_sweep
+from hipwear.io.data import activity_path
+from hipwear.studies.sweep import run_sweep
 
 ISO_CSV = activity_path("iso14242-1").read_text(encoding="utf-8")
 
@@ -536,7 +536,7 @@ def test_no_traceback_from_a_process(argv):
 
 
 def test_outputs_are_written_whole_or_not_at_all(tmp_path, iso):
-    from hipwear.files import atomic_write
+    from hipwear.io.files import atomic_write
     target = tmp_path / "maps.csv"
     target.write_text("old, complete\n")
     with pytest.raises(RuntimeError):

@@ -7,11 +7,11 @@ import pytest
 
 import hipwear as hw
 from hipwear.citations import ReferenceKeyError, reference, reference_keys
-from hipwear.contact import contact_model_names
-from hipwear.contact.registry import get_contact_model_class
-from hipwear.data import activity_path, shipped_activities
-from hipwear.laws import BUILTIN_LAWS, get_law, law_names
-from hipwear.tables import read_table
+from hipwear.model.contact import contact_model_names
+from hipwear.model.contact.registry import get_contact_model_class
+from hipwear.io.data import activity_path, shipped_activities
+from hipwear.model.laws import BUILTIN_LAWS, get_law, law_names
+from hipwear.io.tables import read_table
 
 LAW_KEYS = {"archard_constant": {"maxian1996"}, "archard_roughness": {"raimondi2001"},
             "archard_cross_shear": {"kang2008"}, "archard_cross_shear_pressure": {"kang2009", "mattei2012"},
@@ -82,7 +82,7 @@ def test_maps_header_and_run_cite_carry_the_references(tmp_path):
 
 
 def test_fmu_result_file_carries_the_references_of_the_fmu_run(fmu_path, iso, tmp_path):
-    from hipwear.cosim import run_fmu
+    from hipwear.fmi.cosim import run_fmu
     out = tmp_path / "fmu_maps.csv"
     run_fmu(fmu_path, iso, cycles=1, result_file=str(out))
     meta = read_table(out, ValueError, allow_nan=True).meta

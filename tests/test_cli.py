@@ -7,7 +7,7 @@ import pytest
 
 import hipwear as hw
 from hipwear.cli import main
-from hipwear.tables import read_table
+from hipwear.io.tables import read_table
 
 
 def test_run_writes_si_json_and_maps(tmp_path, iso, capsys):

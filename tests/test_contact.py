@@ -4,12 +4,12 @@ import numpy as np
 import pytest
 
 import hipwear as hw
-from hipwear.contact import ElasticFoundation, FittedTable, Hertz, make_contact_model, equilibrium_exponent
-from hipwear.contact.calibration import default_elastic_foundation_table
-from hipwear.data import models_dir
+from hipwear.model.contact import ElasticFoundation, FittedTable, Hertz, make_contact_model, equilibrium_exponent
+from hipwear.studies.calibration import default_elastic_foundation_table
+from hipwear.io.data import models_dir
 from hipwear.errors import ContactRangeError, ParameterError
-from hipwear.mesh import CupMesh
-from hipwear.tables import read_table
+from hipwear.model.mesh import CupMesh
+from hipwear.io.tables import read_table
 
 
 def resultant(model, mesh, load_vec):

@@ -8,10 +8,10 @@ import pytest
 from fmpy.validation import validate_fmu
 
 import hipwear as hw
-from hipwear.cosim import run_fmu
+from hipwear.fmi.cosim import run_fmu
 from hipwear.fmu_src.build import build_fmu, module_names
-from hipwear.output import map_columns, read_maps, surface_triangles, write_vtk
-from hipwear.ssp import SSPError, bindings, fmpy_parameter_set, write_ssp
+from hipwear.io.output import map_columns, read_maps, surface_triangles, write_vtk
+from hipwear.fmi.ssp import SSPError, bindings, fmpy_parameter_set, write_ssp
 
 from fmu_driver import Driver
 

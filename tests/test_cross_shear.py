@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import hipwear as hw
-from hipwear.cross_shear import cross_shear, cross_shear_bruteforce, principal_values
+from hipwear.model.cross_shear import cross_shear, cross_shear_bruteforce, principal_values
 
 from conftest import constant_activity
 from reference_runs import reference_run

@@ -2,15 +2,16 @@
 import math
 
 import numpy as np
+from pathlib import Path
 import pytest
 
 import hipwear as hw
 from hipwear.cli import main
-from hipwear.contact import FittedTable, make_contact_model
-from hipwear.contact.calibration import SHIPPED_LOADS
-from hipwear.contact.fe import ContactFE, FEMeshSpec, calibrate, fit_profile, thick_shell_under_pressure
-from hipwear.data import models_dir
-from hipwear.tables import read_table
+from hipwear.model.contact import FittedTable, make_contact_model
+from hipwear.studies.calibration import SHIPPED_LOADS
+from hipwear.model.contact.fe import ContactFE, FEMeshSpec, calibrate, fit_profile, thick_shell_under_pressure
+from hipwear.io.data import models_dir
+from hipwear.io.tables import read_table
 
 PRM = hw.Parameters()
 
@@ -91,10 +92,10 @@ def test_shipped_default_calibration_is_fe_and_reproducible():
         assert key in tab.meta
     np.testing.assert_allclose(tab.columns["load"], SHIPPED_LOADS)
     sub = [1, 10, 30, 60]
-    ref = calibrate(PRM, SHIPPED_LOADS[sub], progress=False)
+    ref = calibrate(PRM, SHIPPED_LOADS[sub])
     for k in ("p_max", "psi_max", "c"):
         np.testing.assert_allclose(tab.columns[k][sub], ref[k], rtol=1e-7)
-    assert FittedTable(PRM).path == path  # the FE table is what 'fitted' uses
+    assert Path(FittedTable(PRM).path) == path  # the FE table is what 'fitted' uses
 
 
 def test_calibrate_contact_command_for_another_implant(tmp_path, capsys, iso):

@@ -7,10 +7,10 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 import hipwear as hw
-from hipwear.cosim import run_fmu
+from hipwear.fmi.cosim import run_fmu
 from hipwear.fmu_src.build import module_names
-from hipwear.parameters import RANGES, names as parameter_names
-from hipwear.tables import read_table
+from hipwear.model.parameters import RANGES, names as parameter_names
+from hipwear.io.tables import read_table
 
 from fmu_driver import Driver
 
@@ -53,7 +53,7 @@ def test_model_description_contract(fmu_path):
     for name in ("wear_law", "cycles_per_period", "result_file", "cycle_start_time"):
         assert v[name].causality == "parameter"
     assert v["wear_law"].start == "liu_cross_shear" and float(v["cycles_per_period"].start) == 1.0
-    from hipwear.fmu_variables import outputs as fmu_outputs
+    from hipwear.fmi.variables import outputs as fmu_outputs
     outs = [o.name for o in fmu_outputs()]           # the one table the slave registers from
     assert {"wear_depth_max", "wear_volume", *(f"wear_volume_{x}" for x in LAWS), "worn_through"} <= set(outs)
     for o in fmu_outputs():
@@ -85,7 +85,7 @@ def test_slave_and_core_module_names_are_versioned_and_private(fmu_path):
         src = z.read(f"resources/{slave}.py").decode()
     assert slave.startswith("hipwear_fmu_HipWear_v") and core.startswith("hipwear_fmu_core_v")
     assert f'CORE = "{core}"' in src
-    assert f"resources/{core}/accumulator.py" in names
+    assert f"resources/{core}/model/accumulator.py" in names
     assert f"resources/{core}/models/contact/default-implant.csv" in names
     assert not any(n.startswith("resources/hipwear/") for n in names)
 
@@ -284,7 +284,7 @@ def test_fixed_parameters_cannot_change_after_initialization(fmu_path):
 
 
 def test_fmpy_runs_report_the_fmus_errors(fmu_path, iso):
-    from hipwear.cosim import FMURunError
+    from hipwear.fmi.cosim import FMURunError
     # the core resolves contact_model names when it builds the model, so the FMU is the first to refuse
     with pytest.raises(FMURunError, match=r"fmi2ExitInitializationMode failed with status 3 \(error\).*"
                                            r"contact_model = 'magic' is invalid"):

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-import hipwear.accumulator as hw_acc
+import hipwear.model.accumulator as hw_acc
 
 HOST_SOURCE = Path(__file__).parent / "c_host" / "fmi2_script_host.c"
 OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
@@ -77,7 +77,7 @@ exit
 
 
 def test_loads_without_environment_variables_and_matches_fmpy(host, fmu, fmu_path, iso):
-    from hipwear.cosim import run_fmu
+    from hipwear.fmi.cosim import run_fmu
     t, loads, omegas = iso.samples()
     lines = [START]
     for k in range(len(t)):
@@ -168,7 +168,7 @@ def test_states_restore_bit_identically_and_serialize_as_data(host, fmu, tmp_pat
     assert v[0] == v[1] == v[2] and float(v[0]) > 0
     import io
     import numpy as np
-    from hipwear.state_codec import decode
+    from hipwear.io.state_codec import decode
     with np.load(io.BytesIO(blob.read_bytes()), allow_pickle=False) as z:  # arrays only, no pickled objects
         assert "header" in z.files and "tree" in z.files
     header, tree = decode(blob.read_bytes(), hw_acc.STATE_CLASSES)

@@ -3,8 +3,8 @@ import math
 import numpy as np
 import pytest
 
-from hipwear.frames import cup_frame, cup_pole, mirror_axial_vectors, mirror_vectors
-from hipwear.mesh import CupMesh
+from hipwear.model.frames import cup_frame, cup_pole, mirror_axial_vectors, mirror_vectors
+from hipwear.model.mesh import CupMesh
 
 
 def test_pole_at_zero_angles_is_superior():

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 import hipwear as hw
-from hipwear.cosim import run_fmu
+from hipwear.fmi.cosim import run_fmu
 
 LAWS = hw.BUILTIN_LAWS
 JAVA_HOST = Path(__file__).parent / "java_host"

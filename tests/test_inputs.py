@@ -4,13 +4,14 @@ import numpy as np
 import pytest
 
 import hipwear as hw
-from hipwear.activity import save_activity
-from hipwear.data import models_dir
-from hipwear.kinematics import angular_velocity_from_angles, rotation_from_angles
-from hipwear.parameters import RANGES
-from hipwear.reference_cycles import (BERGMANN2001_WALKING_PEAK_BW, LEFT_HIP_AXES, bergmann_walking, iso14242_1,
+from hipwear.io.config import parameters_from_toml
+from hipwear.io.activities import save_activity
+from hipwear.io.data import models_dir
+from hipwear.model.kinematics import angular_velocity_from_angles, rotation_from_angles
+from hipwear.model.parameters import RANGES
+from hipwear.io.reference_cycles import (BERGMANN2001_WALKING_PEAK_BW, LEFT_HIP_AXES, bergmann_walking, iso14242_1,
                                       prosim)
-from hipwear.tables import read_table
+from hipwear.io.tables import read_table
 
 HEADER = "time [s],load_x [N],load_y [N],load_z [N],omega_x [rad/s],omega_y [rad/s],omega_z [rad/s]\n"
 
@@ -44,14 +45,14 @@ def test_choice_parameters_list_their_options(name, value):
 def test_parameters_from_toml_and_unknown_key(tmp_path):
     p = tmp_path / "run.toml"
     p.write_text("[parameters]\nhead_radius = 0.016\ncup_inclination = 0.7\n")
-    prm = hw.Parameters.from_toml(p)
+    prm = parameters_from_toml(p)
     assert prm.head_radius == 0.016 and prm.cup_inclination == 0.7
     p.write_text("[parameters]\nhead_radus = 0.016\n")
     with pytest.raises(hw.ParameterError, match="head_radus"):
-        hw.Parameters.from_toml(p)
+        parameters_from_toml(p)
     p.write_text("[parameters\n")
     with pytest.raises(hw.ParameterError, match="valid TOML"):
-        hw.Parameters.from_toml(p)
+        parameters_from_toml(p)
 
 
 def test_defaults_are_the_papers_implant():
@@ -237,7 +238,7 @@ def test_flexion_of_the_left_hip_turns_the_femur_forward():
 def test_the_readme_parameter_table_lists_exactly_the_declared_parameters():
     """The table is written by hand for people; this keeps it in step with the one declaration."""
     from pathlib import Path
-    from hipwear.parameters import DESCRIPTIONS, RANGES, names
+    from hipwear.model.parameters import DESCRIPTIONS, RANGES, names
     text = (Path(__file__).resolve().parent.parent / "README.md").read_text()
     section = text.split("## Parameters", 1)[1].split("\n## ", 1)[0]
     rows = {ln.split("|")[1].strip(): ln.split("|")[2].strip() for ln in section.splitlines()

@@ -6,10 +6,10 @@ import pytest
 
 import hipwear as hw
 from hipwear.cli import main
-from hipwear.contact import ElasticFoundation, WornElasticFoundation
-from hipwear.cosim import run_fmu
-from hipwear.longterm import history_columns
-from hipwear.simulation import simulate_long_term
+from hipwear.model.contact import ElasticFoundation, WornElasticFoundation
+from hipwear.fmi.cosim import run_fmu
+from hipwear.studies.longterm import history_columns
+from hipwear.model.simulation import simulate_long_term
 
 from conftest import constant_activity
 
@@ -123,7 +123,7 @@ def test_cli_long_term(tmp_path, capsys):
                  "--geometry-law", LAW, "--history", str(hist), "--figures", str(tmp_path)]) == 0
     out = capsys.readouterr()
     assert "rate [mm/Mc]" in out.out and "worn_elastic_foundation" in out.err
-    from hipwear.tables import read_table
+    from hipwear.io.tables import read_table
     tab = read_table(hist)
     assert tab.columns["cycles"][-1] == 2e6 and np.all(tab.columns["penetration_creep"] > 0)
     assert (tmp_path / "long_term.png").exists()

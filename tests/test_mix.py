@@ -8,7 +8,7 @@ import pytest
 
 import hipwear as hw
 from hipwear.cli import main
-from hipwear.mix import Mix, load_mix, simulate_mix
+from hipwear.studies.mix import Mix, load_mix, simulate_mix
 
 MIX = Mix({"iso14242-1": 7.0e5, "opensim-gait2392-walk": 3.0e5}, "test counts")
 FAST = hw.Parameters(mesh_resolution=math.radians(4))
@@ -94,7 +94,7 @@ def test_run_mix_and_daily_life_commands(tmp_path, capsys):
 
 @pytest.mark.fmu
 def test_a_year_of_the_mix_through_the_fmu_equals_the_core(fmu_path):
-    from hipwear.cosim import run_fmu_mix
+    from hipwear.fmi.cosim import run_fmu_mix
     got = run_fmu_mix(fmu_path, MIX, hw.Parameters())
     ref = simulate_mix(MIX, hw.Parameters())
     for law in hw.BUILTIN_LAWS:
@@ -112,8 +112,8 @@ def test_a_run_file_s_activity_is_refused_with_a_mix(tmp_path, capsys):
 
 
 def test_the_default_mix_is_a_year_of_walking_at_kinkels_count(tmp_path, capsys):
-    from hipwear.clinical import CONVENTIONAL_UHMWPE_RATES
-    from hipwear.data import DEFAULT_MIX
+    from hipwear.studies.clinical import CONVENTIONAL_UHMWPE_RATES
+    from hipwear.io.data import DEFAULT_MIX
     mix = load_mix(DEFAULT_MIX)
     # Kinkel et al. 2009: 6144 walking cycles a day, 2.24 million a year
     assert mix.events == {"bergmann-walking": pytest.approx(6144 * 365.25, rel=0.01)}
@@ -141,7 +141,7 @@ def test_an_unknown_mix_name_lists_the_shipped_ones(capsys):
 
 def test_clinical_rates_are_si_and_cited():
     from hipwear.citations import reference
-    from hipwear.clinical import CONVENTIONAL_UHMWPE_RATES
+    from hipwear.studies.clinical import CONVENTIONAL_UHMWPE_RATES
     for rate in CONVENTIONAL_UHMWPE_RATES:
         assert 1e-5 < rate.rate < 1e-3            # m/year: 0.01 to 1 mm a year
         assert reference(rate.key).doi

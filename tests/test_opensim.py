@@ -3,7 +3,7 @@ import pytest
 
 import hipwear as hw
 from hipwear.cli import main
-from hipwear.opensim import (OPENSIM_TO_HIPWEAR, detect_cycle, detect_heel_strikes, import_opensim,
+from hipwear.io.opensim import (OPENSIM_TO_HIPWEAR, detect_cycle, detect_heel_strikes, import_opensim,
                              read_storage)
 
 from conftest import OPENSIM_DATA as DATA
@@ -137,7 +137,7 @@ def test_reading_through_the_opensim_api_gives_the_same_tables(path, tmp_path):
     _needs_opensim()
     _through_opensim(f"""
 import json, numpy as np
-from hipwear.opensim import read_storage_opensim
+from hipwear.io.opensim import read_storage_opensim
 a = read_storage_opensim({str(path)!r})
 np.save("data.npy", a.data)
 json.dump({{"columns": a.columns, "in_degrees": a.in_degrees}}, open("meta.json", "w"))
@@ -153,7 +153,7 @@ def test_import_through_the_opensim_api_equals_the_builtin_reader(tmp_path):
     _needs_opensim()
     _through_opensim(f"""
 import numpy as np
-from hipwear.opensim import import_opensim
+from hipwear.io.opensim import import_opensim
 a = import_opensim({str(REACTION)!r}, {str(COORDS)!r}, "right", cycle={HEEL_STRIKES!r}, reader="opensim")
 np.save("load.npy", a.load)
 np.save("omega.npy", a.omega)

@@ -7,7 +7,7 @@ import time
 import pytest
 
 from hipwear.cli import main
-from hipwear.sweep import SweepError, load_sweep, read_results, run_sweep
+from hipwear.studies.sweep import SweepError, load_sweep, read_results, run_sweep
 
 GRID = """
 [base]

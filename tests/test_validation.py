@@ -1,5 +1,5 @@
 """Issue 14 point 7: docs/validation.md is regenerated from the code, so it cannot rot."""
-from hipwear import validation
+from hipwear.studies import validation
 
 
 def test_the_validation_page_holds_exactly_what_the_code_computes():

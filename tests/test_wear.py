@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import hipwear as hw
-from hipwear.laws import MM3_PER_N_M, LawInputs, WearLaw, get_law, register_law, unregister_law
+from hipwear.model.laws import MM3_PER_N_M, LawInputs, WearLaw, get_law, register_law, unregister_law
 
 from conftest import constant_activity
 from reference_runs import reference_run

@@ -2,7 +2,7 @@
  * hipwear's FMI 2.0 co-simulation runtime: the binary of HipWear.fmu and GaitDriver.fmu.
  *
  * It embeds CPython and calls the FMU's Python slave through one small Python adapter
- * (hipwear.fmi_boundary, bundled in the FMU's resources). It replaces pythonfmu's C++ export
+ * (hipwear.fmi.boundary, bundled in the FMU's resources). It replaces pythonfmu's C++ export
  * library, whose interpreter teardown (Py_Finalize on a worker thread while the host runs its exit
  * handlers) crashed hosts at exit and whose errors were all fmi2Fatal. pythonfmu still writes the
  * modelDescription and packages the FMU.
@@ -25,7 +25,7 @@
  *     no Python headers needed to compile): only long-stable functions of the C API are used.
  *
  * Compile: cc -shared -fPIC -O2 -fvisibility=hidden -o ID.so hipwear_fmi2.c -ldl -lpthread
- *          -DHW_GUID='"{...}"' -DHW_ENTRY='"core_package.fmi_boundary"' -DHW_SLAVE='"slave_module"'
+ *          -DHW_GUID='"{...}"' -DHW_ENTRY='"core_package.fmi.boundary"' -DHW_SLAVE='"slave_module"'
  */
 #define _GNU_SOURCE
 #include <dlfcn.h>

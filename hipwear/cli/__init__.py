@@ -1,0 +1,181 @@
+"""Command line: `hipwear run`, the paper's studies, and the FMU build.
+
+    hipwear run --activity iso14242-1 [--config run.toml] [--cycles 1e6] [--json F] [--maps F] [--figures DIR]
+    hipwear run --activity iso14242-1 --cycles 10e6 --update-every 0.25e6 [--creep] [--history F]   (long-term)
+    hipwear run --mix mix.toml [--years N] [--update-every-years Y]   (wear per year of a mix of activities)
+    hipwear daily-life --mix mix.toml [--output DIR]
+    hipwear compare-laws | compare-activities | compare-cs | compare-kc [--activity A] [--config C] [--output DIR]
+    hipwear sensitivity kinematics|load-components|body-weight [--activity A] [--config C] [--output DIR]
+    hipwear build-fmu [--kind HipWear|GaitDriver] [--output dist/HipWear.fmu]
+    hipwear sweep --config sweep.toml [--scheduler ADDRESS] [--output DIR]
+    hipwear calibrate-contact [--config TOML] [--output CSV] [--load-max 3000] [--load-step 100] [--head rigid]
+    hipwear export --maps maps.csv [--vtk cup.vtk] [--figures DIR]
+    hipwear import-opensim --reaction F --coordinates F --side right [--cycle T0 T1] --output activity.csv
+    hipwear cosimulate [--activity iso14242-1] [--fmu dist/HipWear.fmu] [--output out]   (the main job)
+
+A run configuration is TOML: a [parameters] table with the core parameter names (SI), and
+optionally top-level `activity`, `cycles` and `steps_per_cycle`. Tables print literature units
+(mm/Mc, mm^3/Mc, MPa); files hold SI unless their column says otherwise.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+
+from ..io.data import DEFAULT_MIX
+from ..errors import HipwearError, HipwearWarning
+from .common import _count, _positive
+from .run import cmd_run
+from .studies import (cmd_compare_activities, cmd_compare_cs, cmd_compare_kc, cmd_compare_laws, cmd_daily_life,
+                      cmd_sensitivity)
+from .fmu import cmd_build_fmu, cmd_cosimulate
+from .data import cmd_calibrate_contact, cmd_export, cmd_import_opensim, cmd_make_activity, cmd_sweep
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="hipwear", description=__doc__.split("\n")[0])
+    sub = p.add_subparsers(dest="command", required=True)
+
+    def common(sp, output=True):
+        sp.add_argument("--activity", help="shipped activity name or activity CSV (default: iso14242-1 for run "
+                                           "and cosimulate, the in-vivo bergmann-walking for the studies)")
+        sp.add_argument("--config", help="run configuration TOML ([parameters] table)")
+        if output:
+            sp.add_argument("--output", default="out", help="output folder (default out/)")
+            sp.add_argument("--no-maps", action="store_true", help="skip the map figures")
+
+    r = sub.add_parser("run", help="simulate one activity and report every law")
+    common(r, output=False)
+    r.add_argument("--cycles", type=_positive, help="real cycles to report (default 1e6)")
+    r.add_argument("--steps-per-cycle", type=_count, help="equal steps per cycle (default: the activity's samples)")
+    r.add_argument("--json", help="write the SI summary JSON here")
+    r.add_argument("--maps", help="write the per-node maps CSV here")
+    r.add_argument("--figures", help="write contact and wear-map PNGs into this folder")
+    r.add_argument("--vtk", help="write the maps as a VTK surface (ParaView) here")
+    r.add_argument("--trace", help="write the contact trace of the cycle (p_max(t), area(t), centre) here")
+    r.add_argument("--update-every", type=_positive, help="long-term: real cycles between geometry updates "
+                                                         "(the worn surface enters the contact)")
+    r.add_argument("--geometry-law", default="liu_cross_shear", help="long-term: the law that shapes the worn surface")
+    r.add_argument("--creep", action="store_true", help="add creep penetration (hipwear.model.creep), reported apart")
+    r.add_argument("--cite", action="store_true",
+                   help="print the references of everything the run used (law, contact, activity, ...)")
+    r.add_argument("--history", help="long-term: write V, h_max and penetration against cycles (CSV) here")
+    r.add_argument("--mix", help="a mix TOML ([mix] activity = events per year): wear per year of the mix")
+    r.add_argument("--years", type=_positive, help="with --mix: years of the mix (default 1)")
+    r.add_argument("--update-every-years", type=_positive,
+                   help="with --mix: years between geometry updates (the activities interleaved in each)")
+    r.set_defaults(func=cmd_run)
+    s = sub.add_parser("compare-laws", help="study 1: the wear laws under one activity")
+    common(s)
+    s.set_defaults(func=cmd_compare_laws)
+    s = sub.add_parser("sensitivity", help="studies 2-3: kinematics, load components, body weight")
+    s.add_argument("which", choices=["kinematics", "load-components", "body-weight"])
+    common(s)
+    s.set_defaults(func=cmd_sensitivity)
+    s = sub.add_parser("compare-activities", help="study 4: boundary conditions (NAME@INCLINATION_DEG ...)")
+    s.add_argument("cases", nargs="*", default=["bergmann-walking@35", "opensim-gait2392-walk@35", "iso14242-1@45",
+                                                    "prosim@45"])
+    common(s)
+    s.set_defaults(func=cmd_compare_activities)
+    s = sub.add_parser("compare-cs", help="study 5: cross-shear definitions and weightings")
+    common(s)
+    s.set_defaults(func=cmd_compare_cs)
+    s = sub.add_parser("compare-kc", help="study 6: k_c against pressure, and fits of the same k_f(CS) data")
+    common(s)
+    s.set_defaults(func=cmd_compare_kc)
+    d = sub.add_parser("daily-life", help="wear per year of a mix of daily activities, by activity and law")
+    d.add_argument("--mix", default=DEFAULT_MIX,
+                   help=f"mix TOML ([mix] activity = events per year) or a shipped mix (default {DEFAULT_MIX}: "
+                        "bergmann-walking, 2.24e6 cycles a year, Kinkel et al. 2009)")
+    d.add_argument("--config", help="run configuration TOML ([parameters])")
+    d.add_argument("--years", type=_positive, help="years (default 1)")
+    d.add_argument("--update-every-years", type=_positive, help="years between geometry updates")
+    d.add_argument("--steps-per-cycle", type=_count, help="equal steps per cycle (default: each activity's samples)")
+    d.add_argument("--geometry-law", default="liu_cross_shear", help="the law that shapes the worn surface")
+    d.add_argument("--creep", action="store_true", help=argparse.SUPPRESS)
+    d.add_argument("--output", default="out", help="output folder (default out/)")
+    d.set_defaults(func=cmd_daily_life)
+    c = sub.add_parser("cosimulate", help="the main job: build HipWear.fmu and co-simulate an activity with fmpy")
+    common(c, output=False)
+    c.add_argument("--fmu", default="dist/HipWear.fmu", help="FMU path (built there unless --no-build)")
+    c.add_argument("--no-build", action="store_true", help="use an existing FMU")
+    c.add_argument("--cycles", type=_count, default=1, help="simulated cycles (each stands for 1e6 real ones)")
+    c.add_argument("--output", default="out", help="output folder (default out/)")
+    c.set_defaults(func=cmd_cosimulate)
+    o = sub.add_parser("import-opensim", help="OpenSim JointReaction + coordinates to a hipwear activity CSV")
+    o.add_argument("--reaction", required=True,
+                   help="JointReaction .sto with the hip force on the femur in the pelvis frame")
+    o.add_argument("--coordinates", required=True, help="coordinates .sto/.mot with hip flexion, adduction, rotation")
+    o.add_argument("--side", required=True, choices=["left", "right"])
+    o.add_argument("--cycle", nargs=2, type=float, metavar=("T0", "T1"), help="heel strikes [s] (default: detected)")
+    o.add_argument("--samples", type=_count, default=100, help="samples per cycle (default 100)")
+    o.add_argument("--name", help="activity name")
+    o.add_argument("--license", help="terms of the source data, written into the file")
+    o.add_argument("--reader", choices=["builtin", "opensim"], default="builtin",
+                   help="read the files directly (default) or through the opensim package's API")
+    o.add_argument("--output", required=True, help="activity CSV to write")
+    o.set_defaults(func=cmd_import_opensim)
+    m = sub.add_parser("make-activity", help="bergmann-walking at another body weight, as an activity CSV")
+    m.add_argument("name", choices=["bergmann-walking"])
+    m.add_argument("--body-weight", type=_positive, required=True, help="body weight [N] (the shipped file: 840)")
+    m.add_argument("--output", required=True, help="activity CSV to write")
+    m.set_defaults(func=cmd_make_activity)
+    e = sub.add_parser("export", help="a maps CSV (run --maps, or the FMU's result_file) to VTK and PNG")
+    e.add_argument("--maps", required=True, help="maps CSV")
+    e.add_argument("--config", help="the run's configuration TOML (its mesh must match the file)")
+    e.add_argument("--cycles", type=_positive, default=1e6,
+                   help="cycles the file's wear depths stand for (default 1e6)")
+    e.add_argument("--vtk", help="VTK file to write (ParaView)")
+    e.add_argument("--figures", help="folder for the PNG figures")
+    e.set_defaults(func=cmd_export)
+    k = sub.add_parser("calibrate-contact", help="FE calibration of the paper's fitted contact law for an implant")
+    k.add_argument("--config", help="TOML: [parameters] (the implant) and optional [calibration] (load_max, load_step, "
+                                    "n_theta, n_thickness, n_head, head)")
+    k.add_argument("--output", default="contact-calibration.csv", help="calibration CSV to write")
+    k.add_argument("--load-max", type=_positive, help="largest load [N] (default 3000)")
+    k.add_argument("--load-step", type=_positive, help="load step [N] (default 100)")
+    k.add_argument("--head", choices=["rigid", "elastic"], default="rigid", help="head model (default rigid)")
+    k.add_argument("--n-theta", type=_count, default=180, help="elements along the 90 deg arc (default 180)")
+    k.add_argument("--n-thickness", type=_count, default=16, help="elements through the cup (default 16)")
+    k.add_argument("--n-head", type=_count, default=24,
+                   help="elements along the head radius, elastic head (default 24)")
+    k.set_defaults(func=cmd_calibrate_contact)
+    w = sub.add_parser("sweep", help="parameter sweeps and global sensitivity on Dask")
+    w.add_argument("--config", required=True, help="sweep TOML ([base], [design], [vary.NAME])")
+    w.add_argument("--scheduler", help="Dask scheduler address (default: a LocalCluster here; 'serial': in-process)")
+    w.add_argument("--workers", type=_count, default=2, help="LocalCluster workers (default 2)")
+    w.add_argument("--output", default="out/sweep", help="output folder (results.csv, sensitivity.*)")
+    w.set_defaults(func=cmd_sweep)
+    b = sub.add_parser("build-fmu", help="build HipWear.fmu")
+    b.add_argument("--kind", default="HipWear", choices=["HipWear", "GaitDriver"],
+                   help="HipWear (the wear model) or GaitDriver (plays an activity back)")
+    b.add_argument("--output", help="FMU path (default dist/KIND.fmu)")
+    b.set_defaults(func=cmd_build_fmu)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        with warnings.catch_warnings():   # a run's warnings are printed once, plainly, from its result
+            warnings.simplefilter("ignore", HipwearWarning)
+            return int(args.func(args) or 0)
+    except HipwearError as exc:
+        print(f"hipwear: error: {exc}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:  # the reader went away (hipwear ... | head): stop quietly, as Unix tools do
+        import os
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
+    except OSError as exc:  # the machine refused (a full disk, a vanished folder): one line, no traceback
+        where = f" {exc.filename}:" if getattr(exc, "filename", None) else ""
+        print(f"hipwear: error:{where} {exc.strerror or exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("hipwear: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

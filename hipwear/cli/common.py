@@ -1,0 +1,107 @@
+"""Shared pieces of the commands: argument types, run files, the activity and parameters of a run."""
+from __future__ import annotations
+import argparse
+import math
+from ..io.activities import load_activity
+from ..errors import ParameterError
+from ..model.parameters import Parameters
+from ..io.config import read_toml
+
+
+def _count(text: str) -> int:
+    """argparse type: an integer >= 1 ('0', '-2', '2.5' and 'x' are refused with the value)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is invalid: valid is an integer >= 1") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is invalid: valid is an integer >= 1")
+    return value
+
+
+def _positive(text: str) -> float:
+    """argparse type: a finite number > 0 (1e6 may be written so)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is invalid: valid is a number > 0") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text!r} is invalid: valid is a finite number > 0")
+    return value
+
+
+def _check_outputs(args, files: tuple[str, ...] = (), folders: tuple[str, ...] = ()) -> None:
+    """Refuse, before any work, outputs that cannot be written (a folder given for a file, a file
+    for a folder, a parent that is a file or not writable)."""
+    from ..io.files import output_file, output_folder
+    for name in files:
+        if getattr(args, name, None):
+            output_file(getattr(args, name), "--" + name.replace("_", "-"))
+    for name in folders:
+        if getattr(args, name, None):
+            output_folder(getattr(args, name), "--" + name.replace("_", "-"))
+
+
+def _config(path: str | None) -> tuple[dict, dict]:
+    if not path:
+        return {}, {}
+    data = read_toml(path)
+    params = data.get("parameters", {})
+    if not isinstance(params, dict):
+        raise ParameterError("parameters", params, f"a [parameters] table in {path}")
+    top = {k: v for k, v in data.items() if k != "parameters"}
+    for key, value in top.items():
+        if key not in TOP_KEYS:
+            raise ParameterError(key, value, f"a top-level key of a run file ({path}): "
+                                 + ", ".join(sorted(TOP_KEYS)) + ", or a [parameters] table")
+        kind = TOP_KEYS[key]
+        if kind is dict:  # the [calibration] table of calibrate-contact
+            if not isinstance(value, dict):
+                raise ParameterError(key, value, f"a [{key}] table (in {path})")
+            for sub in value:
+                if sub not in CALIBRATION_KEYS:
+                    raise ParameterError(f"{key}.{sub}", value[sub], f"a key of [{key}] ({path}): "
+                                         + ", ".join(CALIBRATION_KEYS))
+            continue
+        ok = isinstance(value, str) if kind is str else (isinstance(value, kind) and not isinstance(value, bool))
+        if kind is int and isinstance(value, float) and value.is_integer():
+            ok = True
+        if not ok or (kind is not str and not (value > 0 and math.isfinite(value))):
+            want = "a name or a CSV path" if kind is str else ("an integer > 0" if kind is int else "a number > 0")
+            raise ParameterError(key, value, f"{want} (in {path})")
+        if kind is int:
+            top[key] = int(value)
+    return params, top
+
+
+#: top-level keys of a run TOML and their types (cycles and update_every may be written 1e6)
+TOP_KEYS: dict[str, type | tuple[type, ...]] = {"activity": str, "cycles": (int, float), "steps_per_cycle": int,
+                                                "update_every": (int, float), "calibration": dict}
+
+
+#: keys of the [calibration] table (hipwear calibrate-contact)
+CALIBRATION_KEYS = ("load_max", "load_step", "n_theta", "n_thickness", "n_head", "head")
+
+
+def _setup(args, default_activity: str = "iso14242-1") -> tuple:
+    params_map, top = _config(getattr(args, "config", None))
+    name = args.activity or top.get("activity", default_activity)
+    activity = load_activity(name)
+    params_map = dict(params_map)
+    params_map.setdefault("cycle_period", activity.period)
+    return activity, Parameters.from_mapping(params_map), top
+
+
+def _print_references(args, keys: list[str]) -> None:
+    """`run --cite`: the full references of what the run used (also in the JSON's `references`)."""
+    if args.cite:
+        from ..citations import reference
+        print("references:")
+        for k in keys:
+            print(f"  [{k}] {reference(k).text}")
+
+
+#: The paper's studies used in-vivo walking (Bergmann et al. 2001) at the in-vivo inclination (35 deg,
+#: the default): bergmann-walking is the in-vivo case here, the OpenSim walk scaled to Bergmann's
+#: peak (hipwear.io.reference_cycles; docs/validation.md says why it is the default).
+STUDY_ACTIVITY = "bergmann-walking"

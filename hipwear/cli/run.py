@@ -1,0 +1,146 @@
+"""`hipwear run`: one run, a long-term run or a mix, and its output files."""
+from __future__ import annotations
+import math
+import sys
+import numpy as np
+from pathlib import Path
+from ..errors import ParameterError
+from ..model.parameters import Parameters
+from .common import _check_outputs, _config, _print_references, _setup
+
+
+def _mix_run(args):
+    """The mix of `--mix` over `--years` (with `--update-every-years`: geometry updated)."""
+    from ..studies.mix import load_mix, simulate_mix
+    params_map, top = _config(args.config)
+    if top:   # a run file's activity, cycles, ... have no meaning for a mix: refuse, do not ignore
+        key = sorted(top)[0]
+        raise ParameterError(key, top[key], f"absent from a --config used with --mix ({args.config}): the mix "
+                             "names its activities and counts; give years with --years")
+    params = Parameters.from_mapping(params_map)
+    if args.creep:
+        params = params.replace(creep=True)
+    return simulate_mix(load_mix(args.mix), params, years=args.years or 1.0, update_every_years=args.update_every_years,
+                        steps_per_cycle=args.steps_per_cycle, geometry_law=args.geometry_law)
+
+
+def _print_mix(res) -> None:
+    n = len(res.mix.events)
+    print(f"mix of {n} activit{'y' if n == 1 else 'ies'} over {res.years:g} year(s)"
+          + (f"; counts: {res.mix.source}" if res.mix.source else "")
+          + ("; geometry updated" if res.history else ""))
+    print(f"{'law':<30} {'h_max [mm/year]':>16} {'V [mm^3/year]':>14}")
+    for law in res.laws:
+        print(f"{law:<30} {1e3 * res.wear_depth_max(law) / res.years:>16.4f} "
+              f"{1e9 * res.wear_volume(law) / res.years:>14.3f}")
+    print(f"{'activity':<34} {'events/year':>12}  share of V per law: " + " ".join(f"{x[:10]:>10}" for x in res.laws))
+    for name, n in res.mix.events.items():
+        print(f"{name[:34]:<34} {n:>12.4g}  {'':19} " + " ".join(f"{res.shares(x)[name]:>10.3f}" for x in res.laws))
+
+
+def cmd_run(args) -> int:
+    from ..io.progress import Progress
+    from ..model.simulation import simulate
+    if args.mix:
+        if args.activity or args.update_every is not None:
+            raise ParameterError("--mix", args.mix, "a mix file without --activity or --update-every (the mix "
+                                 "names its activities; use --update-every-years)")
+        _check_outputs(args, files=("json",))
+        res = _mix_run(args)
+        for w in res.warnings:
+            print(f"warning: {w}", file=sys.stderr)
+        _print_mix(res)
+        _print_references(args, res.references)
+        if args.json:
+            from ..io.output import write_json
+            print(f"wrote {write_json(res.summary(), args.json)}")
+        return 0
+    if args.years is not None or args.update_every_years is not None:
+        raise ParameterError("--years", args.years, "used with --mix only")
+    activity, params, top = _setup(args)
+    _check_outputs(args, files=("json", "maps", "trace", "vtk", "history"), folders=("figures",))
+    cycles = float(args.cycles if args.cycles is not None else top.get("cycles", 1e6))
+    steps = args.steps_per_cycle or top.get("steps_per_cycle")
+    update = args.update_every if args.update_every is not None else top.get("update_every")
+    if args.creep:
+        params = params.replace(creep=True)
+    if update:
+        return _run_long_term(args, activity, params, cycles, float(update), steps)
+    res = simulate(activity, params, cycles=cycles, steps_per_cycle=steps, progress=Progress())
+    for w in res.warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    mc = cycles / 1e6
+    print(f"activity {res.activity.name}, {res.mesh.size} nodes, {res.cycle.trace_time.size} steps/cycle, "
+          f"contact {params.contact_model}, {cycles:g} cycles")
+    print(f"{'law':<30} {'h_max [mm/Mc]':>14} {'V [mm^3/Mc]':>12}")
+    for law in res.laws:
+        print(f"{law:<30} {1e3 * res.wear_depth_max(law) / mc:>14.4f} {1e9 * res.wear_volume(law) / mc:>12.3f}")
+    s = res.summary()
+    print(f"mean CS {s['cross_shear_mean']:.4f}; p_max {s['contact_pressure_max_pa'] / 1e6:.2f} MPa; "
+          f"psi_max {math.degrees(s['contact_semi_angle_max_rad']):.1f} deg; "
+          f"edge loading {100 * s['edge_loading_fraction']:.1f} % of the cycle")
+    _print_references(args, res.references)
+    status = _write_outputs(args, res, s)
+    if args.figures:
+        from ..model.contact import make_contact_model
+        from ..studies.plots import contact_figure, wear_maps_figure
+        d = Path(args.figures)
+        contact_figure(res.mesh, res.cycle, d / "contact.png", make_contact_model(params), res.activity.name)
+        depth = {law: 1e3 * res.wear_depth(law) / mc for law in res.laws}
+        wear_maps_figure(res.mesh, depth, d / "wear_maps.png", common_scale=False, title=res.activity.name)
+        print(f"wrote figures in {d}")
+    return status
+
+
+def _write_outputs(args, res, summary: dict) -> int:
+    """--trace, --json, --maps and --vtk of `hipwear run` (SI). An output that fails (a full disk)
+    is named and the others are still written; returns 2 if any failed, else 0."""
+    from ..io.output import result_columns, write_json, write_maps, write_trace, write_vtk
+    status = 0
+    for name, write in (("trace", lambda p: write_trace(res, p)), ("json", lambda p: write_json(summary, p)),
+                        ("maps", lambda p: write_maps(res, p)), ("vtk", lambda p: write_vtk(result_columns(res), p))):
+        target = getattr(args, name, None)
+        if not target:
+            continue
+        try:
+            print(f"wrote {write(target)}")
+        except OSError as exc:
+            print(f"hipwear: error: --{name} {target}: could not be written ({exc.strerror or exc}); "
+                  "the results above are complete", file=sys.stderr)
+            status = 2
+    return status
+
+
+def _run_long_term(args, activity, params, cycles, update, steps) -> int:
+    from ..studies.longterm import history_columns, plot_history, write_history
+    from ..model.simulation import simulate_long_term
+    from ..io.progress import Progress
+    law = args.geometry_law
+    res = simulate_long_term(activity, params, cycles=cycles, update_every=update, geometry_law=law,
+                             steps_per_cycle=steps, progress=Progress())
+    for w in res.warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    cols = history_columns(res)
+    c = cols["cycles"][1]
+    print(f"long-term: {res.activity.name}, {res.cycles:g} cycles, geometry ({law}) updated every "
+          f"{res.params.update_interval:g} cycles, contact {res.params.contact_model}, creep {res.params.creep}")
+    print(f"{'cycles [Mc]':>11} {'V [mm^3]':>10} {'h_max [mm]':>10} {'penetration [mm]':>16} {'creep [mm]':>10} "
+          f"{'rate [mm/Mc]':>12}   ({law})")
+    show = sorted(set(np.linspace(0, len(c) - 1, min(len(c), 11)).round().astype(int)))
+    for i in show:
+        print(f"{c[i] / 1e6:>11.3f} {1e9 * cols[f'wear_volume_{law}'][1][i]:>10.3f} "
+              f"{1e3 * cols[f'wear_depth_max_{law}'][1][i]:>10.4f} {1e3 * cols['penetration_total'][1][i]:>16.4f} "
+              f"{1e3 * cols['penetration_creep'][1][i]:>10.4f} {1e9 * cols['penetration_rate'][1][i]:>12.4f}")
+    print(f"{'law':<30} {'h_max [mm]':>11} {'V [mm^3]':>10}   after {res.cycles / 1e6:g} Mc")
+    for x in res.laws:
+        print(f"{x:<30} {1e3 * res.wear_depth_max(x):>11.4f} {1e9 * res.wear_volume(x):>10.3f}")
+    s = res.summary()
+    s["history"] = res.history
+    _print_references(args, res.references)
+    status = _write_outputs(args, res, s)
+    if args.history:
+        print(f"wrote {write_history(res, args.history)}")
+    if args.figures:
+        d = Path(args.figures)
+        print(f"wrote {plot_history(res, d / 'long_term.png', law)}")
+    return status

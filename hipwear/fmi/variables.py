@@ -1,0 +1,128 @@
+"""HipWear.fmu's variables, declared once: name, type, causality, unit, bounds, description.
+
+The slave registers exactly these, the build writes their units and bounds into the
+modelDescription, `cosim` records the outputs, `ssp` exposes them as connectors and the tests read
+them from here. Adding an output is one `Variable(...)` line in `outputs()` and one value in the
+slave's `_refresh`. The FMU parameters are the core parameters (from `hipwear.model.parameters`, with
+their units and ranges) plus the four of the FMU boundary below.
+
+Units are FMI unit names ("1" for dimensionless); every one is defined with its SI base-unit
+exponents in the modelDescription's UnitDefinitions.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+from ..model.laws import BUILTIN_LAWS
+from ..model.accumulator import MAX_CYCLES
+from ..model.parameters import BOOLEAN_PARAMETERS, DESCRIPTIONS, RANGES, STRING_PARAMETERS, Parameters, names
+
+VarType = Literal["Real", "Integer", "Boolean", "String"]
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One FMU variable (in the spirit of FMPy's ModelVariable: unit and bounds in one object).
+
+    Attributes:
+        name: the variable's name in the modelDescription.
+        type: FMI type.
+        causality: "input", "output" or "parameter".
+        unit: FMI unit name ("1": dimensionless; "" for Boolean, Integer counts and String).
+        description: one line.
+        min, max: bounds (None: unbounded).
+        start: the parameters' default (inputs start at 0; outputs have none).
+    """
+
+    name: str
+    type: VarType
+    causality: Literal["input", "output", "parameter"]
+    unit: str = ""
+    description: str = ""
+    min: float | None = None
+    max: float | None = None
+    start: float | str | bool | None = None
+
+
+def inputs() -> tuple[Variable, ...]:
+    """The six inputs (Real, continuous, start 0, pelvis frame)."""
+    out = []
+    for c in "xyz":
+        out.append(Variable(f"load_{c}", "Real", "input", "N",
+                            f"load pressing the head into the cup, pelvis frame {c} [N]"))
+    for c in "xyz":
+        out.append(Variable(f"omega_{c}", "Real", "input", "rad/s",
+                            f"angular velocity of the head relative to the cup, pelvis frame {c} [rad/s]"))
+    return tuple(out)
+
+
+def outputs() -> tuple[Variable, ...]:
+    """The outputs, in the modelDescription's order."""
+    out = [Variable("wear_depth_max", "Real", "output", "m", "maximum wear depth of wear_law, accumulated [m]", 0.0),
+           Variable("wear_volume", "Real", "output", "m3", "wear volume of wear_law, accumulated [m3]", 0.0)]
+    for law in BUILTIN_LAWS:
+        out.append(Variable(f"wear_depth_max_{law}", "Real", "output", "m",
+                            f"maximum wear depth, law {law}, accumulated [m]", 0.0))
+        out.append(Variable(f"wear_volume_{law}", "Real", "output", "m3",
+                            f"wear volume, law {law}, accumulated [m3]", 0.0))
+    out += [
+        Variable("contact_pressure_max", "Real", "output", "Pa", "peak contact pressure at the current step [Pa]", 0.0),
+        Variable("contact_semi_angle", "Real", "output", "rad", "contact semi-angle psi_max at the current step [rad]",
+                 0.0, math.pi / 2),
+        Variable("contact_area", "Real", "output", "m2", "contact area on the cup at the current step [m2]", 0.0),
+        Variable("cross_shear_mean", "Real", "output", "1",
+                 "area-weighted mean cross-shear over the nodes in contact, last cycle [-]", 0.0, 0.5),
+        Variable("penetration_total", "Real", "output", "m",
+                 "linear penetration, wear of wear_law + creep, accumulated [m]", 0.0),
+        Variable("penetration_creep", "Real", "output", "m",
+                 "creep part of penetration_total (0 unless creep is on) [m]", 0.0),
+        Variable("cycles_completed", "Integer", "output", "", "cycles booked so far", 0),
+        Variable("edge_loading", "Boolean", "output", "",
+                 "the contact patch is cut at the cup rim at the current step (part of the load is not carried)"),
+        Variable("worn_through", "Boolean", "output", "",
+                 "the wear depth of wear_law has reached the cup thickness somewhere (the cup is worn through)"),
+    ]
+    return tuple(out)
+
+
+def boundary_parameters() -> tuple[Variable, ...]:
+    """The parameters the FMU adds to the core's."""
+    return (
+        Variable("wear_law", "String", "parameter", "", "wear law of the outputs wear_depth_max and wear_volume",
+                 start="liu_cross_shear"),
+        Variable("cycles_per_period", "Real", "parameter", "1",
+                 "real gait cycles that one simulated cycle_period stands for [-]", 0.0, MAX_CYCLES, start=1.0),
+        Variable("result_file", "String", "parameter", "", "if not empty, the wear maps CSV is written there at "
+                                                            "terminate", start=""),
+        Variable("cycle_start_time", "Real", "parameter", "s",
+                 "time the first cycle starts; earlier steps are a pre-roll, checked but not booked [s]", start=0.0),
+    )
+
+
+def core_parameters() -> tuple[Variable, ...]:
+    """The core parameters as FMU parameters, with the units and ranges of hipwear.model.parameters."""
+    out = []
+    defaults = Parameters()
+    for n in names():
+        typ: VarType = "String" if n in STRING_PARAMETERS else "Boolean" if n in BOOLEAN_PARAMETERS else "Real"
+        r = RANGES.get(n)
+        unit = "" if typ != "Real" else (r.unit if r is not None and r.unit not in ("", "cycles") else "1")
+        out.append(Variable(n, typ, "parameter", unit, DESCRIPTIONS.get(n, n),
+                            r.low if r is not None else None, r.high if r is not None else None,
+                            getattr(defaults, n)))
+    return tuple(out)
+
+
+def parameters() -> tuple[Variable, ...]:
+    """Every FMU parameter: the core's, then the boundary's."""
+    return core_parameters() + boundary_parameters()
+
+
+def all_variables() -> tuple[Variable, ...]:
+    return parameters() + inputs() + outputs()
+
+
+INPUT_NAMES: tuple[str, ...] = tuple(v.name for v in inputs())
+OUTPUT_NAMES: tuple[str, ...] = tuple(v.name for v in outputs())

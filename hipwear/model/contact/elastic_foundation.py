@@ -1,0 +1,76 @@
+"""Elastic-foundation (constrained-column) contact of a rigid head in a thin polyethylene layer
+(docs/model.md, section 6).
+
+The cup is a bed of independent columns of thickness t_c on a rigid back, each with the
+constrained modulus K = (1 - nu) E / ((1 + nu)(1 - 2 nu)) (Bartel, Burstein, Toda & Edwards,
+J Biomech Eng 107 (1985) 193-199; used for hip cups by Jin, Dowson & Fisher, Proc IMechE H 211
+(1997), among others). The head (much stiffer, CoCr) is taken as rigid. With the head
+centre displaced by the eccentricity e along the load direction u, the column at angle psi from u
+is compressed by delta = e cos(psi) - cl (first order in e / r_h), so
+
+    p(psi) = K (e cos psi - cl) / t_c   for cos psi > cl / e,  else 0,
+
+i.e. p_max = K (e - cl) / t_c, cos psi_max = cl / e, and p = p_max (cos psi - cos psi_max) /
+(1 - cos psi_max). Equilibrium over the sphere of radius r_c,
+
+    |L| = 2 pi r_c^2 (K / t_c) [ e (1 - m^3) / 3 - cl (1 - m^2) / 2 ],   m = cl / e,
+
+is a cubic in e, 2 e^3 - (3 cl + 6 G) e^2 + cl^3 = 0 with G = |L| t_c / (2 pi r_c^2 K), whose
+root above cl + 2G is unique and lies below 1.5 cl + 3 G. Neglected: lateral coupling of the
+columns, the head's elasticity, friction, and the second-order term of the compression.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .base import ContactModel, Patch, NO_CONTACT, constrained_modulus, equilibrium_exponent
+from .registry import register_contact_model
+
+
+@register_contact_model
+class ElasticFoundation(ContactModel):
+    name = "elastic_foundation"
+    shape = "linear"  # compiled pressure shape of hipwear.model.kernels
+    references: tuple[str, ...] = ("bartel1985",)
+    description = "constrained-column elastic foundation, rigid head, linearised compression"
+
+    def __init__(self, params, models=None) -> None:
+        super().__init__(params, models)
+        self.modulus = constrained_modulus(params.cup_youngs_modulus, params.cup_poisson_ratio)
+        self.clearance = params.radial_clearance
+        self.thickness = params.cup_thickness
+
+    def eccentricity(self, load: float) -> float:
+        """Head-centre eccentricity e [m] that carries `load` [N]."""
+        cl = self.clearance
+        g = load * self.thickness / (2.0 * math.pi * self.cup_radius**2 * self.modulus)
+
+        def f(x: float) -> float:
+            return 2.0 * x**3 - (3.0 * cl + 6.0 * g) * x**2 + cl**3
+
+        lo, hi = cl + 2.0 * g, 1.5 * cl + 3.0 * g
+        if f(lo) >= 0.0:  # load so small that rounding puts the root at the bracket's end
+            return lo
+        from scipy.optimize import brentq
+        return brentq(f, lo, hi, xtol=1e-16, rtol=4 * np.finfo(float).eps, maxiter=200)
+
+    def patch(self, load: float) -> Patch:
+        if load <= 0.0:
+            return NO_CONTACT
+        e = self.eccentricity(load)
+        p_max = self.modulus * (e - self.clearance) / self.thickness
+        psi_max = math.acos(min(1.0, self.clearance / e))
+        c = equilibrium_exponent(load, p_max, psi_max, self.cup_radius)
+        return Patch(load, p_max, psi_max, c, e)
+
+    def pressure(self, cos_psi: NDArray[np.float64], patch: Patch) -> NDArray[np.float64]:
+        if patch.load <= 0.0:
+            return np.zeros_like(cos_psi)
+        cm = patch.cos_psi_max
+        return np.where(cos_psi > cm, patch.p_max * (cos_psi - cm) / (1.0 - cm), 0.0)
+
+    def validity(self) -> str:
+        return "thin, conforming layers (contact width comparable to or larger than t_c); rigid head"

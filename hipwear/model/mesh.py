@@ -1,0 +1,93 @@
+"""The cup's bearing surface as a mesh of cells with exact areas and a fixed tangent basis (docs/model.md, section 4).
+
+The surface is the spherical cap of radius r_c from the pole (polar angle 0) to the rim
+(polar angle = coverage, pi/2 for a hemisphere). It is cut into bands of equal polar width,
+each band into cells of equal azimuthal width chosen so that cells are about as wide as tall
+(a near-equal-area layout). Each cell is represented by its centre node; its area is the exact
+area of the spherical cell, r_c^2 (cos theta_a - cos theta_b) dphi, so the areas sum to the
+cap area 2 pi r_c^2 (1 - cos coverage) to rounding.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .frames import cup_frame
+
+
+@dataclass(frozen=True)
+class CupMesh:
+    """Nodes on the cup's bearing surface, global frame (SI units).
+
+    Attributes:
+        radius: cup bearing radius r_c [m].
+        coverage: polar angle of the rim [rad].
+        normal: (N, 3) outward unit vectors from the cup centre to each node.
+        tangent1: (N, 3) unit vectors along increasing polar angle (e_theta).
+        tangent2: (N, 3) unit vectors along increasing azimuth (e_phi); t1 x t2 = normal.
+        area: (N,) cell areas [m^2].
+        theta: (N,) polar angle from the cup pole [rad].
+        phi: (N,) azimuth in the cup frame, from x_c towards y_c [rad].
+        frame: (3, 3) columns x_c, y_c, z_c of the cup frame.
+        basis: (N, 9) [normal, tangent1, tangent2] side by side, for one matrix product per step.
+    """
+
+    radius: float
+    coverage: float
+    normal: NDArray[np.float64]
+    tangent1: NDArray[np.float64]
+    tangent2: NDArray[np.float64]
+    area: NDArray[np.float64]
+    theta: NDArray[np.float64]
+    phi: NDArray[np.float64]
+    frame: NDArray[np.float64]
+    basis: NDArray[np.float64]
+
+    @property
+    def size(self) -> int:
+        return int(self.area.size)
+
+    @property
+    def positions(self) -> NDArray[np.float64]:
+        """(N, 3) node positions [m]."""
+        return self.radius * self.normal
+
+    def projected(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Node coordinates on the cup's x_c - y_c plane [m] (for maps)."""
+        local = self.normal @ self.frame
+        return self.radius * local[:, 0], self.radius * local[:, 1]
+
+    @classmethod
+    def build(cls, radius: float, resolution: float, anteversion: float = 0.0,
+              inclination: float = 0.0, side: str = "left", coverage: float = math.pi / 2) -> "CupMesh":
+        """Mesh the cap of `radius` [m] with cells about `resolution` [rad] wide."""
+        n_bands = max(1, math.ceil(coverage / resolution - 1e-9))
+        dtheta = coverage / n_bands
+        thetas, phis, areas = [], [], []
+        for j in range(n_bands):
+            ta, tb = j * dtheta, (j + 1) * dtheta
+            tm = 0.5 * (ta + tb)
+            n_phi = max(3, round(2 * math.pi * math.sin(tm) / dtheta))
+            dphi = 2 * math.pi / n_phi
+            thetas.append(np.full(n_phi, tm))
+            phis.append((np.arange(n_phi) + 0.5) * dphi)
+            areas.append(np.full(n_phi, radius**2 * (math.cos(ta) - math.cos(tb)) * dphi))
+        theta = np.concatenate(thetas)
+        phi = np.concatenate(phis)
+        area = np.concatenate(areas)
+        st, ct, sp, cp = np.sin(theta), np.cos(theta), np.sin(phi), np.cos(phi)
+        n_loc = np.column_stack([st * cp, st * sp, ct])
+        t1_loc = np.column_stack([ct * cp, ct * sp, -st])
+        t2_loc = np.column_stack([-sp, cp, np.zeros_like(sp)])
+        frame = cup_frame(anteversion, inclination, side)
+        normal, t1, t2 = (np.ascontiguousarray(a @ frame.T) for a in (n_loc, t1_loc, t2_loc))
+        basis = np.ascontiguousarray(np.hstack([normal, t1, t2]))
+        return cls(radius, coverage, normal, t1, t2, area, theta, phi, frame, basis)
+
+    @classmethod
+    def for_parameters(cls, params) -> "CupMesh":  # params: hipwear.model.parameters.Parameters
+        return cls.build(params.cup_radius, params.mesh_resolution, params.cup_anteversion,
+                         params.cup_inclination, params.side, params.cup_coverage)

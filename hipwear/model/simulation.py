@@ -1,0 +1,250 @@
+"""Batch simulation: an activity's cycle fed step by step through the streaming accumulator (docs/model.md, section 9).
+
+    result = simulate(load_activity("iso14242-1"), Parameters(), cycles=1e6)
+    result.wear_depth_max("liu_cross_shear")   # m, after 1e6 cycles (no geometry update)
+
+The activity is sampled at the start of `steps_per_cycle` equal steps (default: its own samples)
+and each sample is held over its step, exactly as an FMI master feeds HipWear.fmu, so the FMU's
+outputs at a cycle end equal `simulate(...).accumulated` for the same number of simulated
+cycles. Without geometry update every cycle wears the same, so results per cycle are those of
+the last simulated cycle and `cycles` only scales them: h(n) = n h(1 cycle).
+"""
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .accumulator import MAX_CYCLES, CycleResult, WearAccumulator
+from .activity import Activity
+from ..citations import formatted
+from ..errors import ContactRangeError, HipwearWarning, ParameterError
+from .longterm import WORN_CONTACT
+from .mesh import CupMesh
+from .parameters import Parameters
+
+
+@dataclass
+class Result:
+    """What one run produced (SI). Per-cycle maps are in `cycle`; totals scale them by `cycles`.
+
+    Attributes:
+        params: the parameters of the run.
+        activity: the activity (already mirrored to params.side if needed).
+        mesh: the cup mesh.
+        cycle: maps and traces of the last simulated cycle (per cycle).
+        cycles: number of real cycles the totals stand for (no geometry update).
+        laws: law names in order.
+        accumulated: {law: depth map [m]} accumulated over the simulated cycles (what the FMU shows).
+        cycles_simulated: cycles actually run through the accumulator.
+        references: keys (hipwear.citations) of exactly what the run used: model, frames, laws,
+            contact model and calibration, cross-shear definition, creep, activity.
+        warnings: messages a user must see (edge loading, contact-table extrapolation).
+        history: per booked cycle (long-term runs: per update interval): real cycles, V and h_max
+            per law [m^3, m], penetration total and creep [m].
+        long_term: totals are the accumulated (geometry-updated) wear, not the cycle scaled.
+    """
+
+    params: Parameters
+    activity: Activity
+    mesh: CupMesh
+    cycle: CycleResult
+    cycles: float
+    laws: list[str]
+    accumulated: dict[str, NDArray[np.float64]]
+    cycles_simulated: int
+    references: list[str]
+    warnings: list[str] = field(default_factory=list)
+    history: list[dict] = field(default_factory=list)
+    long_term: bool = False
+
+    def wear_depth(self, law: str) -> NDArray[np.float64]:
+        """Wear depth map after `cycles` cycles [m]."""
+        if self.long_term:
+            self._cycle_depth(law)
+            return self.accumulated[law]
+        return self.cycles * self._cycle_depth(law)
+
+    def _cycle_depth(self, law: str) -> NDArray[np.float64]:
+        try:
+            return self.cycle.wear_depth[law]
+        except KeyError:
+            raise ParameterError("wear_law", law, "one of " + ", ".join(self.laws)) from None
+
+    def wear_depth_max(self, law: str) -> float:
+        """h_max after `cycles` cycles [m]."""
+        return float(self.wear_depth(law).max())
+
+    def wear_volume(self, law: str) -> float:
+        """V after `cycles` cycles [m^3]."""
+        return float(self.wear_depth(law) @ self.mesh.area)
+
+    def worn_through(self) -> list[str]:
+        """Laws whose wear depth after `cycles` reaches the cup thickness somewhere."""
+        return [law for law in self.laws if self.wear_depth_max(law) >= self.params.cup_thickness]
+
+    def cross_shear_mean(self) -> float:
+        """Area-weighted mean CS over the nodes in contact [-]."""
+        t = self.cycle.touched
+        a = self.mesh.area[t]
+        return float(self.cycle.cross_shear[t] @ a / a.sum()) if t.any() else 0.0
+
+    def summary(self) -> dict:
+        """The JSON summary (SI): cycles, per-law h_max and V, CS, pressure, edge loading."""
+        c = self.cycle
+        return {
+            "cycles": self.cycles,
+            "laws": {law: {"wear_depth_max_m": self.wear_depth_max(law), "wear_volume_m3": self.wear_volume(law),
+                           "outside_validity_volume_fraction": c.outside_validity_volume_fraction[law],
+                           "worn_through": self.wear_depth_max(law) >= self.params.cup_thickness}
+                     for law in self.laws},
+            "worn_through_laws": self.worn_through(),
+            "cross_shear_mean": self.cross_shear_mean(),
+            "contact_pressure_max_pa": float(c.trace_p_max.max(initial=0.0)),
+            "contact_semi_angle_max_rad": float(c.trace_psi_max.max(initial=0.0)),
+            "contact_area_max_m2": float(c.trace_contact_area.max(initial=0.0)),
+            "edge_loading_fraction": c.edge_loading_fraction,
+            "rim_load_max_n": float(c.trace_rim_load.max(initial=0.0)),
+            "contact_extrapolated_fraction": c.extrapolated_fraction,
+            "mesh_nodes": self.mesh.size,
+            "steps_per_cycle": int(c.trace_time.size),
+            "parameters": self.params.to_dict(),
+            "activity": self.activity.name,
+            "references": formatted(self.references),
+            "warnings": self.warnings,
+        }
+
+
+def _cycle_messages(cyc: CycleResult, name: str, field: bool, rim_pressure: str = "rescale") -> list[str]:
+    """What a user must know about a simulated cycle: the patch cut at the rim, no contact, no sliding."""
+    out: list[str] = []
+    if cyc.edge_loading_fraction > 0:
+        share = float(np.max(np.divide(cyc.trace_rim_load, cyc.trace_load, out=np.zeros_like(cyc.trace_load),
+                                       where=cyc.trace_load > 0)))
+        what = ("the outermost band of nodes carries it (equilibrium is kept on the cup)" if field
+                else "the pressure on the cup is scaled up to carry it (rim_pressure = 'rescale')"
+                if rim_pressure == "rescale" else
+                "the pressure beyond the rim is dropped, not carried by the cup (rim_pressure = 'drop')")
+        out.append(f"contact patch cut at the rim during {100 * cyc.edge_loading_fraction:.1f} % of the cycle "
+                   f"(up to {cyc.trace_rim_load.max():.0f} N, {100 * share:.1f} % of the load); {what}. "
+                   "This is the model's patch reaching the rim, not clinical edge loading")
+    if not cyc.touched.any():
+        out.append(f"no contact in the cycle of {name}: the load is zero throughout (or points out of the "
+                   "cup), so there is no wear; check the load columns")
+    elif not np.any(cyc.sliding_distance > 0):
+        out.append(f"no sliding in the cycle of {name}: the head does not move relative to the cup, so "
+                   "there is no wear; check the angular-velocity columns")
+    return out
+
+
+def simulate(activity: Activity, params: Parameters | None = None, *, cycles: float = 1.0,
+             steps_per_cycle: int | None = None, cycles_simulated: int = 1, laws: Sequence[str] | None = None,
+             cycles_per_period: float = 1.0, progress: Callable[[int, int], None] | None = None,
+             mesh: CupMesh | None = None, geometry_law: str | None = None) -> Result:
+    """Run `cycles_simulated` cycles of `activity` and report them scaled to `cycles` cycles.
+
+    Args:
+        activity: boundary conditions; mirrored automatically if its side differs from params.side.
+        params: model parameters; params.cycle_period must equal the activity's period.
+        cycles: real cycles the totals stand for (e.g. 1e6 for one Mc).
+        steps_per_cycle: equal steps per cycle (default: the activity's own uniform samples).
+        cycles_simulated: cycles run through the accumulator (>= 1).
+        laws: law names (default: all built-ins).
+        cycles_per_period: passed to the accumulator (scales `accumulated`).
+        progress: called as progress(step_done, steps_total).
+        geometry_law: the law that shapes the worn surface (see WearAccumulator).
+    """
+    params = params or Parameters()
+    if not math.isclose(params.cycle_period, activity.period, rel_tol=1e-9):
+        raise ParameterError("cycle_period", params.cycle_period,
+                             f"the activity's period, {activity.period!r} s (set cycle_period to it)", "s")
+    if isinstance(cycles, bool) or not (0 < cycles <= MAX_CYCLES):
+        raise ParameterError("cycles", cycles, f"(0, {MAX_CYCLES:g}] (about 10 000 years of walking)")
+    if isinstance(cycles_simulated, bool) or int(cycles_simulated) != cycles_simulated or cycles_simulated < 1:
+        raise ParameterError("cycles_simulated", cycles_simulated, "an integer >= 1")
+    long_term = params.update_interval > 0
+    if long_term and not math.isclose(cycles, cycles_simulated * cycles_per_period, rel_tol=1e-9):
+        # with the geometry updated the cycles differ, so the totals are the accumulated wear, which
+        # stands for cycles_simulated x cycles_per_period real cycles, not a scaled last cycle
+        raise ParameterError("cycles", cycles, f"cycles_simulated x cycles_per_period = "
+                             f"{cycles_simulated * cycles_per_period:g} when update_interval > 0 (or use "
+                             "simulate_long_term, which sets them)")
+    act = activity.for_side(params.side)
+    times, loads, omegas = act.samples(steps_per_cycle)
+    dts = np.diff(np.append(times, times[0] + act.period))
+    total = len(times) * int(cycles_simulated)
+    mesh = mesh or CupMesh.for_parameters(params)
+    acc = WearAccumulator(params, laws=laws, cycles_per_period=cycles_per_period, mesh=mesh, geometry_law=geometry_law,
+                          expected_node_steps=float(total) * mesh.size)
+    done = 0
+    stopped = ""
+    try:
+        for _ in range(int(cycles_simulated)):
+            for k in range(len(times)):
+                acc.step(float(dts[k]), loads[k], omegas[k])
+                done += 1
+                if progress is not None:
+                    progress(done, total)
+    except ContactRangeError as exc:
+        # with the geometry updated the worn surface can end the contact (the cup worn through):
+        # what was booked up to there is kept and returned, said plainly; otherwise the error stands
+        if not (long_term and acc.cycles_completed > 0):
+            raise
+        stopped = (f"stopped after {acc.cycles_completed * cycles_per_period:g} of {cycles:g} cycles: {exc}; "
+                   "the totals are those of the cycles booked until then")
+        cycles = acc.cycles_completed * cycles_per_period
+        cycles_simulated = acc.cycles_completed
+    if acc.cycles_completed != int(cycles_simulated) or acc.last_cycle is None:
+        raise RuntimeError(f"internal error: {acc.cycles_completed} cycles closed, {cycles_simulated} expected")
+    messages = list(acc.notices) + ([stopped] if stopped else [])
+    cyc = acc.last_cycle
+    messages += _cycle_messages(cyc, act.name, acc.field, params.rim_pressure)
+    res = Result(params=params, activity=act, mesh=acc.mesh, cycle=cyc, cycles=float(cycles),
+                 laws=acc.law_names, accumulated={n: acc.wear_depth[k].copy() for k, n in enumerate(acc.law_names)},
+                 cycles_simulated=int(cycles_simulated), references=acc.references(act.references),
+                 warnings=messages,
+                 history=acc.history, long_term=long_term)
+    through = res.worn_through()
+    if through:
+        t = params.cup_thickness
+        worst = max(through, key=res.wear_depth_max)
+        msg = (f"worn through: h_max reaches the cup thickness ({1e3 * t:g} mm) for {', '.join(through)} (up to "
+               f"{1e3 * res.wear_depth_max(worst):.4g} mm, {worst}) after {cycles:g} cycles; the cup has no "
+               "material left there and the wear beyond it has no physical meaning")
+        res.warnings.append(msg)
+    for m in res.warnings:  # tell the caller (the command line prints them itself), and keep them in the result
+        warnings.warn(m, HipwearWarning, stacklevel=2)
+    return res
+
+
+def simulate_long_term(activity: Activity, params: Parameters | None = None, *, cycles: float = 10e6,
+                       update_every: float = 0.25e6, geometry_law: str = "liu_cross_shear",
+                       steps_per_cycle: int | None = None, progress: Callable[[int, int], None] | None = None,
+                       notes: list | None = None) -> Result:
+    """Wear over `cycles` real cycles with the geometry updated every `update_every` cycles.
+
+    The interval is shortened, if needed, to divide `cycles` evenly. A contact model that cannot
+    see the worn surface is replaced by 'worn_elastic_foundation' (said in `notes` and the result's
+    warnings)."""
+    params = params or Parameters()
+    if not (math.isfinite(cycles) and cycles > 0):
+        raise ParameterError("cycles", cycles, "a finite number > 0")
+    if not (math.isfinite(update_every) and 0 < update_every <= cycles):
+        raise ParameterError("update_every", update_every, f"(0, cycles = {cycles:g}]", "cycles")
+    n = math.ceil(cycles / update_every - 1e-9)
+    interval = cycles / n
+    said = []
+    if params.contact_model != WORN_CONTACT:
+        said.append(f"geometry update: contact_model '{params.contact_model}' cannot see the worn surface; "
+                    f"using '{WORN_CONTACT}'")
+    prm = params.replace(contact_model=WORN_CONTACT, update_interval=interval, cycle_period=activity.period)
+    res = simulate(activity, prm, cycles=cycles, steps_per_cycle=steps_per_cycle, cycles_simulated=n,
+                   cycles_per_period=interval, progress=progress, geometry_law=geometry_law)
+    res.warnings = said + res.warnings
+    if notes is not None:
+        notes.extend(said)
+    return res
