@@ -153,18 +153,46 @@ KINDS = {"HipWear": (HERE / "hipwear_slave.py", hipwear_units_and_bounds),
          "GaitDriver": (HERE / "gait_driver_slave.py", gait_driver_units_and_bounds)}
 
 
-def build_fmu(output: str | Path = "dist/HipWear.fmu", kind: str = "HipWear", runtime: bool = True) -> Path:
+#: the runtimes an FMU can be built with
+RUNTIMES = ("auto", "native", "python")
+
+
+def build_fmu(output: str | Path = "dist/HipWear.fmu", kind: str = "HipWear", runtime: str | bool = "auto",
+              calibrations: tuple = ()) -> Path:
     """Build the FMU of `kind` ('HipWear' or 'GaitDriver') at `output` and return its path.
 
-    runtime: on Linux with a C compiler, the FMU's linux64 binary is hipwear's FMI runtime
-    (fmu_src/runtime/hipwear_fmi2.c), which finds its Python by itself, never finalises it, and
-    answers every refusal with fmi2Error and a log line; otherwise pythonfmu's binary is kept."""
-    from .model_description import finish
+    runtime: "native" (HipWear: the wear core in C, fmu_src/native; nothing needed on the target),
+    "python" (the pythonfmu-built FMU with hipwear's FMI runtime in C, fmu_src/runtime/hipwear_fmi2.c,
+    which starts the Python it was built with), or "auto": native wherever a C compiler exists and
+    every built-in law has a native formula, else python. calibrations: extra calibration CSVs the
+    native runtime embeds (the shipped ones always are). True/False: the old flag (python runtime,
+    with or without hipwear's C runtime binary)."""
     if kind not in KINDS:
         raise ValueError(f"kind = {kind!r} is invalid: valid is one of {', '.join(KINDS)}")
-    slave_source, units_and_bounds = KINDS[kind]
-    from ..io.files import atomic_write, output_file
+    from ..io.files import output_file
     output = Path(output_file(Path(output).resolve(), "--output"))   # checked before the build
+    if runtime not in (*RUNTIMES, True, False):
+        raise ValueError(f"runtime = {runtime!r} is invalid: valid is one of {', '.join(RUNTIMES)}")
+    if kind == "HipWear" and runtime in ("auto", "native"):
+        from .native_build import NotNative, build_native
+        try:
+            return build_native(output, tuple(Path(c) for c in calibrations))
+        except NotNative:
+            if runtime == "native":
+                raise
+    if calibrations:
+        raise ValueError("calibrations are embedded by the native runtime only (the python runtime reads "
+                         "contact_model = 'path.csv' at run time)")
+    return build_python_fmu(output, kind, runtime is not False)
+
+
+def build_python_fmu(output: Path, kind: str = "HipWear", runtime: bool = True) -> Path:
+    """The pythonfmu-built FMU: the slave and a private copy of the core; on Linux with a C compiler
+    hipwear's FMI runtime (runtime/hipwear_fmi2.c) is its binary, which finds its Python by itself,
+    never finalises it, and answers every refusal with fmi2Error and a log line."""
+    from .model_description import finish
+    slave_source, units_and_bounds = KINDS[kind]
+    from ..io.files import atomic_write
     slave_module, core_module = module_names(kind)
     with tempfile.TemporaryDirectory(prefix="hipwear_fmu_") as tmp:
         staging = Path(tmp) / "stage"

@@ -54,6 +54,19 @@ INPUTS = fmu_variables.INPUT_NAMES
 TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
 
 
+def check_result_file(path: str) -> None:
+    """Only a regular file or a new name in an existing folder is ever written (as the native runtime)."""
+    if not path:
+        return
+    p = Path(path)
+    if p.exists() and not p.is_file():
+        kind = "a folder" if p.is_dir() else "not a regular file (a device, a pipe or a socket)"
+        raise errors.ParameterError("result_file", path, f"a regular file or a new file name (it is {kind})")
+    if not p.exists() and not p.parent.is_dir():
+        raise errors.ParameterError("result_file", path, f"a file in an existing folder ({p.parent} is "
+                                    f"{'not a folder' if p.parent.exists() else 'missing'})")
+
+
 class HipWear(Fmi2Slave):
     author = "hipwear developers"
     description = ("Polyethylene wear of a soft-on-hard hip replacement (Mattei, Di Puccio & Ciulli, "
@@ -63,6 +76,7 @@ class HipWear(Fmi2Slave):
 
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
+        self.version = type(self).version   # pythonfmu's __init__ sets None: every state would say 'None'
         self.modelName = "HipWear"
         self._initialized = False
         self._error: str | None = None
@@ -130,6 +144,7 @@ class HipWear(Fmi2Slave):
             start = self.cycle_start_time
             if isinstance(start, bool) or not isinstance(start, (int, float)) or not math.isfinite(start):
                 raise errors.ParameterError("cycle_start_time", start, "a finite number", "s")
+            check_result_file(str(self.result_file or ""))
             # data from THIS instance's resources: a module cached by an earlier instance may
             # point at an extraction folder that its importer has deleted since
             models = Path(self.resources or "") / CORE / "models"
@@ -189,6 +204,7 @@ class HipWear(Fmi2Slave):
     def terminate(self):
         try:
             if self.result_file and self._acc is not None:
+                check_result_file(str(self.result_file))   # it may have become a device since
                 self.write_result(self.result_file)
         except Exception as exc:
             self._log_error(f"result_file = {self.result_file!r} could not be written: {exc}")
@@ -256,20 +272,15 @@ class HipWear(Fmi2Slave):
             odd = sorted(keys ^ {*self._STATE_VARS, *INPUTS})
             raise errors.StateFormatError(f"the state's variables are not HipWear's: {odd}")
         if self._initialized or self._acc is not None:
-            for name in self._STATE_VARS:
-                mine, theirs = getattr(self, name), saved[name]
-                if mine != theirs and not (isinstance(mine, float) and isinstance(theirs, float)
-                                           and math.isnan(mine) and math.isnan(theirs)):
-                    raise errors.StateMismatchError(
-                        f"it was saved with {name} = {theirs!r}, this instance has {name} = {mine!r}; restore it "
-                        "into an instance with the same parameters, or into a new one before initialization")
+            self._check_same_parameters(saved)
         fresh = None
         if acc_state is not None:
             if self._acc is None:
                 # not initialised: become the saved instance (its parameters, its model)
                 trial = type(self)(instance_name=self.instance_name, resources=self.resources, visible=self.visible)
                 for k, v in saved.items():
-                    setattr(trial, k, v)
+                    if k != "result_file":
+                        setattr(trial, k, v)
                 trial._initialized = False
                 trial.exit_initialization_mode()
                 if trial._acc is None:
@@ -278,13 +289,26 @@ class HipWear(Fmi2Slave):
             target = fresh or self._acc
             target.set_state(acc_state)  # checks names, shapes and types; raises before changing anything
         for k, v in saved.items():
-            setattr(self, k, v)
+            if k != "result_file":   # a state never chooses a file to write: the instance keeps its own
+                setattr(self, k, v)
         if fresh is not None:
             self._acc = fresh
         elif acc_state is None:
             self._acc = None  # saved before initialization: exit_initialization_mode builds the model again
         self._initialized, self._error = bool(initialized), error
         self._outputs = dict(outs)
+
+    def _check_same_parameters(self, saved: dict) -> None:
+        """Raise StateMismatchError naming the first parameter (result_file aside) that differs."""
+        for name in self._STATE_VARS:
+            if name == "result_file":
+                continue
+            mine, theirs = getattr(self, name), saved[name]
+            if mine != theirs and not (isinstance(mine, float) and isinstance(theirs, float)
+                                       and math.isnan(mine) and math.isnan(theirs)):
+                raise errors.StateMismatchError(
+                    f"it was saved with {name} = {theirs!r}, this instance has {name} = {mine!r}; restore it "
+                    "into an instance with the same parameters, or into a new one before initialization")
 
     @classmethod
     def _fmu_state_to_bytes(cls, state) -> bytes:

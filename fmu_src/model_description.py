@@ -103,3 +103,77 @@ def finish(xml_bytes: bytes, units: dict[str, str], bounds: dict[str, tuple[floa
             ET.SubElement(init, "Unknown", index=str(i))
     ET.indent(root)
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8")
+
+
+def native_model_description(guid: str, sources: list[str], description: str, version: str,
+                             default_step: float = 0.01, default_stop: float = 1.0) -> bytes:
+    """modelDescription.xml of the native HipWear.fmu (FMI 2.0 co-simulation), written from
+    hipwear.fmi.variables: the same names, order (value references), units, bounds, starts and
+    descriptions as the Python runtime's; needsExecutionTool="false"; the C sources listed."""
+    import datetime
+
+    from hipwear.fmi.variables import all_variables
+    root = ET.Element("fmiModelDescription", {
+        "fmiVersion": "2.0", "modelName": "HipWear", "guid": guid, "description": description,
+        "author": "hipwear developers", "version": version, "license": "MIT",
+        "generationTool": f"hipwear {version} (native runtime)",
+        "generationDateAndTime": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "variableNamingConvention": "flat", "numberOfEventIndicators": "0"})
+    cs = ET.SubElement(root, "CoSimulation", {
+        "modelIdentifier": "HipWear", "needsExecutionTool": "false", "canHandleVariableCommunicationStepSize": "true",
+        "canInterpolateInputs": "false", "maxOutputDerivativeOrder": "0", "canRunAsynchronuously": "false",
+        "canBeInstantiatedOnlyOncePerProcess": "false", "canNotUseMemoryManagementFunctions": "true",
+        "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true", "providesDirectionalDerivative": "false"})
+    files = ET.SubElement(cs, "SourceFiles")
+    for name in sources:
+        ET.SubElement(files, "File", name=name)
+    root.append(unit_definitions())
+    cats = ET.SubElement(root, "LogCategories")
+    for name, text in (("logStatusWarning", "warnings: edge loading, extrapolation, worn through"),
+                       ("logStatusError", "every refused call, with what is valid"), ("logAll", "everything")):
+        ET.SubElement(cats, "Category", name=name, description=text)
+    ET.SubElement(root, "DefaultExperiment", startTime="0.0", stopTime=repr(float(default_stop)),
+                  stepSize=repr(float(default_step)))
+    variables = ET.SubElement(root, "ModelVariables")
+    outputs = []
+    for vr, v in enumerate(all_variables()):
+        _native_variable(variables, vr, v)
+        if v.causality == "output":
+            outputs.append(vr + 1)
+    structure = ET.SubElement(root, "ModelStructure")
+    for tag in ("Outputs", "InitialUnknowns"):
+        el = ET.SubElement(structure, tag)
+        for i in outputs:
+            ET.SubElement(el, "Unknown", index=str(i))
+    ET.indent(root)
+    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8")
+
+
+def _native_variable(parent: ET.Element, vr: int, v) -> None:
+    """One ScalarVariable of the native modelDescription from its hipwear.fmi.variables.Variable."""
+    attrs = {"name": v.name, "valueReference": str(vr), "description": v.description, "causality": v.causality}
+    if v.causality == "parameter":
+        attrs.update(variability="fixed", initial="exact")
+    elif v.causality == "input":
+        attrs.update(variability="continuous")
+    else:
+        attrs.update(variability="discrete" if v.discrete else "continuous")
+    sv = ET.SubElement(parent, "ScalarVariable", attrs)
+    typ: dict[str, str] = {}
+    if v.type == "Real":
+        if v.unit:
+            typ["unit"] = v.unit
+            if DISPLAY.get(v.unit):
+                typ["displayUnit"] = DISPLAY[v.unit]
+        if v.min is not None:
+            typ["min"] = repr(float(v.min))
+        if v.max is not None:
+            typ["max"] = repr(float(v.max))
+    elif v.type == "Integer" and v.min is not None:
+        typ["min"] = str(int(v.min))
+    if v.causality == "input":
+        typ["start"] = "0.0"
+    elif v.causality == "parameter":
+        typ["start"] = (repr(float(v.start)) if v.type == "Real" else ("true" if v.start else "false")
+                        if v.type == "Boolean" else str(v.start))
+    ET.SubElement(sv, v.type, typ)

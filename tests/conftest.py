@@ -30,13 +30,21 @@ def constant_activity(load, omega, steps=40, period=1.0, name="constant"):
 
 @pytest.fixture(scope="session")
 def fmu_path(tmp_path_factory):
-    """HipWear.fmu built once per test session."""
+    """HipWear.fmu as `hipwear build-fmu` builds it by default (the native runtime where a C
+    compiler exists), built once per test session."""
     from hipwear.fmu_src.build import build_fmu
     return build_fmu(tmp_path_factory.mktemp("fmu") / "HipWear.fmu")
+
+
+@pytest.fixture(scope="session")
+def python_fmu_path(tmp_path_factory):
+    """HipWear.fmu with the Python runtime (hipwear build-fmu --runtime python)."""
+    from hipwear.fmu_src.build import build_fmu
+    return build_fmu(tmp_path_factory.mktemp("pyfmu") / "HipWear.fmu", runtime="python")
 
 
 def pytest_collection_modifyitems(config, items):
     """Mark every test that builds or runs an FMU `fmu` (pytest -m "not fmu" skips them)."""
     for item in items:
-        if {"fmu_path", "driver_fmu", "fmu", "host"} & set(getattr(item, "fixturenames", ())):
+        if {"fmu_path", "python_fmu_path", "driver_fmu", "fmu", "host"} & set(getattr(item, "fixturenames", ())):
             item.add_marker(pytest.mark.fmu)

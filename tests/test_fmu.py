@@ -77,9 +77,9 @@ def test_model_description_contract(fmu_path):
     assert set(outs) == out_idx and out_idx <= init_idx
 
 
-def test_slave_and_core_module_names_are_versioned_and_private(fmu_path):
+def test_slave_and_core_module_names_are_versioned_and_private(python_fmu_path):
     slave, core = module_names()
-    with zipfile.ZipFile(fmu_path) as z:
+    with zipfile.ZipFile(python_fmu_path) as z:
         assert z.read("resources/slavemodule.txt").decode().strip() == slave
         names = z.namelist()
         src = z.read(f"resources/{slave}.py").decode()

@@ -37,7 +37,8 @@ def host(tmp_path_factory):
 
 
 class Unpacked:
-    def __init__(self, fmu: Path, where: Path):
+    def __init__(self, fmu: Path, where: Path, runtime: str = "native"):
+        self.runtime = runtime
         with zipfile.ZipFile(fmu) as z:
             z.extractall(where)
         md = ET.parse(where / "modelDescription.xml").getroot()
@@ -48,9 +49,11 @@ class Unpacked:
         self.vars = {v.get("name"): v for v in md.find("ModelVariables")}
 
 
-@pytest.fixture(scope="module")
-def fmu(fmu_path, tmp_path_factory):
-    return Unpacked(fmu_path, tmp_path_factory.mktemp("unpacked"))
+@pytest.fixture(scope="module", params=["native", "python"])
+def fmu(request, tmp_path_factory):
+    """Both runtimes answer the same contract: the native one (the default) and the Python one."""
+    path = request.getfixturevalue("fmu_path" if request.param == "native" else "python_fmu_path")
+    return Unpacked(path, tmp_path_factory.mktemp(f"unpacked_{request.param}"), request.param)
 
 
 def run(host, fmu: Unpacked, script: str, timeout: float = 120) -> tuple[list[str], list[tuple[int, str]]]:
@@ -76,7 +79,8 @@ exit
 """
 
 
-def test_loads_without_environment_variables_and_matches_fmpy(host, fmu, fmu_path, iso):
+def test_loads_without_environment_variables_and_matches_fmpy(host, fmu, python_fmu_path, iso):
+    """Each runtime under the C host equals the Python runtime under fmpy."""
     from hipwear.fmi.cosim import run_fmu
     t, loads, omegas = iso.samples()
     lines = [START]
@@ -90,7 +94,7 @@ def test_loads_without_environment_variables_and_matches_fmpy(host, fmu, fmu_pat
     statuses, logs = run(host, fmu, "".join(lines))
     assert statuses[0] == "instance" and set(statuses[1:]) == {"0"}, logs
     values = run.values
-    ref = run_fmu(fmu_path, iso, cycles=1)
+    ref = run_fmu(python_fmu_path, iso, cycles=1)
     for name, got in zip(laws, values):
         assert float(got) == pytest.approx(ref[name][-1], rel=1e-9, abs=0)
     assert values[-1] == "1"
@@ -147,14 +151,24 @@ def test_parameter_checks_at_initialization(host, fmu):
         assert any(message in m for _, m in logs), logs
 
 
-def test_unwritable_result_file_fails_terminate(host, fmu, tmp_path):
+@pytest.mark.parametrize("target", ["a_file/maps.csv", "a_folder", "/dev/full", "/dev/null"])
+def test_a_result_file_that_is_not_a_file_is_refused_before_any_work(host, fmu, tmp_path, target):
+    """Only a regular file or a new name in an existing folder is written: a device, a folder or a
+    path through a file is refused at initialization, and nothing is replaced (run as root, the
+    device node /dev/full stays a device)."""
+    import stat
     (tmp_path / "a_file").write_text("not a folder")
-    target = (tmp_path / "a_file" / "maps.csv").as_posix().encode().hex()
-    script = (f"instantiate $GUID $URI\nsetup 0\nenter\nsets @result_file {target}\nexit\n"
+    (tmp_path / "a_folder").mkdir()
+    path = target if target.startswith("/") else (tmp_path / target).as_posix()
+    script = (f"instantiate $GUID $URI\nsetup 0\nenter\nsets @result_file {path.encode().hex()}\nexit\n"
               "setr @load_z 2000\nsetr @omega_y 1\nstep 0 1.0\nterm\nfree\n")
     statuses, logs = run(host, fmu, script)
-    assert statuses[-2] == str(ERROR), logs
+    assert statuses[4] == str(ERROR), logs
     assert any("result_file" in m and st == ERROR for st, m in logs)
+    assert str(FATAL) not in statuses
+    if target.startswith("/dev/"):
+        assert stat.S_ISCHR(os.stat(target).st_mode)
+    assert (tmp_path / "a_file").read_text() == "not a folder"
 
 
 def test_states_restore_bit_identically_and_serialize_as_data(host, fmu, tmp_path):
@@ -166,6 +180,9 @@ def test_states_restore_bit_identically_and_serialize_as_data(host, fmu, tmp_pat
     assert str(ERROR) not in statuses and str(FATAL) not in statuses, logs
     v = run.values
     assert v[0] == v[1] == v[2] and float(v[0]) > 0
+    if fmu.runtime == "native":   # the native state: a fixed binary layout, checked whole on reading
+        assert blob.read_bytes()[:8] == b"HWSTATE1"
+        return
     import io
     import numpy as np
     from hipwear.io.state_codec import decode

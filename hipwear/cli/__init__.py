@@ -6,7 +6,7 @@
     hipwear daily-life --mix mix.toml [--output DIR]
     hipwear compare-laws | compare-activities | compare-cs | compare-kc [--activity A] [--config C] [--output DIR]
     hipwear sensitivity kinematics|load-components|body-weight [--activity A] [--config C] [--output DIR]
-    hipwear build-fmu [--kind HipWear|GaitDriver] [--output dist/HipWear.fmu]
+    hipwear build-fmu [--kind HipWear|GaitDriver] [--runtime auto|native|python] [--output dist/HipWear.fmu]
     hipwear sweep --config sweep.toml [--scheduler ADDRESS] [--output DIR]
     hipwear calibrate-contact [--config TOML] [--output CSV] [--load-max 3000] [--load-step 100] [--head rigid]
     hipwear export --maps maps.csv [--vtk cup.vtk] [--figures DIR]
@@ -151,6 +151,11 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--kind", default="HipWear", choices=["HipWear", "GaitDriver"],
                    help="HipWear (the wear model) or GaitDriver (plays an activity back)")
     b.add_argument("--output", help="FMU path (default dist/KIND.fmu)")
+    b.add_argument("--runtime", default="auto", choices=["auto", "native", "python"],
+                   help="native: the wear core in C, nothing needed on the target (HipWear); python: the pythonfmu "
+                        "FMU, which needs the Python that built it; auto (default): native where a C compiler exists")
+    b.add_argument("--calibration", action="append", default=[], metavar="CSV",
+                   help="native runtime: embed this calibration CSV as well (contact_model = its file name)")
     b.set_defaults(func=cmd_build_fmu)
     return p
 

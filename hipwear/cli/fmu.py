@@ -64,7 +64,20 @@ def cmd_cosimulate(args) -> int:
 
 def cmd_build_fmu(args) -> int:
     from ..fmu_src.build import build_fmu
+    from ..fmu_src.native_build import NotNative
+    from ..io.files import input_file
     _check_outputs(args, files=("output",))
-    path = build_fmu(args.output or f"dist/{args.kind}.fmu", kind=args.kind)
+    for csv in args.calibration:
+        input_file(csv, "--calibration")
+        if args.runtime == "python" or args.kind != "HipWear":
+            raise ParameterError("--calibration", csv, "a calibration for the native HipWear runtime (the python "
+                                 "runtime reads contact_model = 'path.csv' at run time)")
+    try:
+        path = build_fmu(args.output or f"dist/{args.kind}.fmu", kind=args.kind, runtime=args.runtime,
+                         calibrations=tuple(args.calibration))
+    except NotNative as exc:
+        raise ParameterError("--runtime", args.runtime, f"'python' here: {exc}") from None
+    except ValueError as exc:
+        raise ParameterError("--calibration", ", ".join(args.calibration), str(exc)) from None
     print(f"wrote {path}")
     return 0

@@ -34,6 +34,7 @@ class Variable:
         description: one line.
         min, max: bounds (None: unbounded).
         start: the parameters' default (inputs start at 0; outputs have none).
+        discrete: an output that changes only at cycle ends (wear booked there) or a count or flag.
     """
 
     name: str
@@ -44,6 +45,7 @@ class Variable:
     min: float | None = None
     max: float | None = None
     start: float | str | bool | None = None
+    discrete: bool = False
 
 
 def inputs() -> tuple[Variable, ...]:
@@ -60,29 +62,36 @@ def inputs() -> tuple[Variable, ...]:
 
 def outputs() -> tuple[Variable, ...]:
     """The outputs, in the modelDescription's order."""
-    out = [Variable("wear_depth_max", "Real", "output", "m", "maximum wear depth of wear_law, accumulated [m]", 0.0),
-           Variable("wear_volume", "Real", "output", "m3", "wear volume of wear_law, accumulated [m3]", 0.0)]
+    booked = " (booked at cycle ends: it changes only there)"
+    out = [Variable("wear_depth_max", "Real", "output", "m", f"maximum wear depth of wear_law, accumulated [m]{booked}",
+                    0.0, discrete=True),
+           Variable("wear_volume", "Real", "output", "m3", f"wear volume of wear_law, accumulated [m3]{booked}", 0.0,
+                    discrete=True)]
     for law in BUILTIN_LAWS:
         out.append(Variable(f"wear_depth_max_{law}", "Real", "output", "m",
-                            f"maximum wear depth, law {law}, accumulated [m]", 0.0))
+                            f"maximum wear depth, law {law}, accumulated [m]{booked}", 0.0, discrete=True))
         out.append(Variable(f"wear_volume_{law}", "Real", "output", "m3",
-                            f"wear volume, law {law}, accumulated [m3]", 0.0))
+                            f"wear volume, law {law}, accumulated [m3]{booked}", 0.0, discrete=True))
     out += [
         Variable("contact_pressure_max", "Real", "output", "Pa", "peak contact pressure at the current step [Pa]", 0.0),
         Variable("contact_semi_angle", "Real", "output", "rad", "contact semi-angle psi_max at the current step [rad]",
                  0.0, math.pi / 2),
         Variable("contact_area", "Real", "output", "m2", "contact area on the cup at the current step [m2]", 0.0),
         Variable("cross_shear_mean", "Real", "output", "1",
-                 "area-weighted mean cross-shear over the nodes in contact, last cycle [-]", 0.0, 0.5),
+                 "area-weighted mean cross-shear over the nodes in contact, last cycle [-]", 0.0, 0.5, discrete=True),
         Variable("penetration_total", "Real", "output", "m",
-                 "linear penetration, wear of wear_law + creep, accumulated [m]", 0.0),
+                 f"linear penetration, wear of wear_law + creep, accumulated [m]{booked}", 0.0, discrete=True),
         Variable("penetration_creep", "Real", "output", "m",
-                 "creep part of penetration_total (0 unless creep is on) [m]", 0.0),
-        Variable("cycles_completed", "Integer", "output", "", "cycles booked so far", 0),
+                 "creep part of penetration_total (0 unless creep is on) [m]", 0.0, discrete=True),
+        Variable("cycles_completed", "Integer", "output", "", "simulated cycles booked so far (each stands for "
+                 "cycles_per_period real ones)", 0, discrete=True),
         Variable("edge_loading", "Boolean", "output", "",
-                 "the contact patch is cut at the cup rim at the current step (part of the load is not carried)"),
+                 "the contact patch reaches the cup rim at the current step (with rim_pressure = 'rescale', the "
+                 "default, the pressure on the cup is scaled to carry the whole load; with 'drop' the part beyond the "
+                 "rim is lost)", discrete=True),
         Variable("worn_through", "Boolean", "output", "",
-                 "the wear depth of wear_law has reached the cup thickness somewhere (the cup is worn through)"),
+                 "the wear depth of wear_law has reached the cup thickness somewhere (the cup is worn through)",
+                 discrete=True),
     ]
     return tuple(out)
 
@@ -93,7 +102,9 @@ def boundary_parameters() -> tuple[Variable, ...]:
         Variable("wear_law", "String", "parameter", "", "wear law of the outputs wear_depth_max and wear_volume",
                  start="liu_cross_shear"),
         Variable("cycles_per_period", "Real", "parameter", "1",
-                 "real gait cycles that one simulated cycle_period stands for [-]", 0.0, MAX_CYCLES, start=1.0),
+                 "real gait cycles that one simulated cycle_period stands for [-]: every wear output is the booked "
+                 "cycles times this (1: the outputs are per simulated cycle; 1e6: each cycle stands for a million)",
+                 0.0, MAX_CYCLES, start=1.0),
         Variable("result_file", "String", "parameter", "", "if not empty, the wear maps CSV is written there at "
                                                             "terminate", start=""),
         Variable("cycle_start_time", "Real", "parameter", "s",

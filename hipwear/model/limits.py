@@ -20,3 +20,10 @@ MAX_OMEGA = 50.0
 #: 10 000 years of walking at 1e6 cycles a year; more has no physical meaning (the cup wears
 #: through long before).
 MAX_CYCLES = 1e10
+#: Largest amount of work one step of the accumulator (one FMI step) may cost, in node-steps: the
+#: mesh's nodes times the sub-steps the step is cut into at cycle ends (plus a worn-surface
+#: solve's worst case, 61 passes over the nodes). About half a second in the FMU's native runtime
+#: (about 10 ns a node-step) and two in numpy (about 40 ns): no legal call runs much longer.
+MAX_STEP_NODE_STEPS = 5e7
+#: Newton iterations of the worn-surface contact solve, at most (hipwear.model.contact.worn).
+FIELD_SOLVE_ITERATIONS = 60

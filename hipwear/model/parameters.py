@@ -80,7 +80,8 @@ class Parameters:
                                     Range(0.0, math.pi / 2, high_open=True, unit="rad"))
     cup_anteversion: float = _param(0.0, "cup anteversion a (radiographic, Murray 1993) [rad]",
                                     Range(-math.pi / 2, math.pi / 2, low_open=True, high_open=True, unit="rad"))
-    side: str = _param("left", "hip side, 'left' or 'right'", SIDES)
+    side: str = _param("left", "hip side, 'left' or 'right': the inputs are in the pelvis frame of this side (a right "
+                             "hip is the mirror image of a left one, y to the subject's left either way)", SIDES)
     contact_model: str = _param("fitted", "contact model: a registered name or the path of a calibration CSV")
     cross_shear_definition: str = _param("sliding", "'sliding' (only while in contact) or 'relative' (whole cycle)",
                                          CROSS_SHEAR_DEFINITIONS)
@@ -95,7 +96,9 @@ class Parameters:
     friction_coefficient: float = _param(0.065, "friction coefficient f used by the 'friction' weighting [-]",
                                          Range(0.0, 1.0))
     cross_shear_min: float = _param(0.06, "lower clamp of CS where a wear factor is evaluated [-]", Range(0.0, 0.5))
-    cycle_period: float = _param(1.0, "period T of one cycle [s]", Range(0.0, 100.0, low_open=True, unit="s"))
+    cycle_period: float = _param(1.0, "period T of one cycle [s]: wear is booked each time the inputs have run this "
+                                      "long (set it to the activity's period)",
+                                 Range(0.0, 100.0, low_open=True, unit="s"))
     mesh_resolution: float = _param(math.radians(2.0), "angular size of a cup-mesh cell [rad]",
                                     Range(math.radians(0.1), math.radians(15.0), unit="rad"))
     cup_coverage: float = _param(math.pi / 2, "angle from the cup pole to the rim; pi/2 is a hemisphere [rad]",

@@ -1,0 +1,1070 @@
+/* The FMI 2.0 co-simulation glue of the native HipWear.fmu: what hipwear.fmi.boundary and the
+ * pythonfmu slave (fmu_src/hipwear_slave.py) do for the Python runtime, over the C core.
+ *
+ * Every call is checked before it reaches the model: an unknown instance or state pointer, a value
+ * reference that is not a variable, a call of the wrong type, causality or life-cycle state, a bad
+ * step. Every refusal is fmi2Error with one log line naming the function, the variable and what is
+ * valid; fmi2Fatal is never returned, nothing exits or aborts the host, and a failed call changes
+ * nothing. States are bytes checked whole before use (state.c) and never choose a file. */
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#ifdef _WIN32
+#include <windows.h>
+static SRWLOCK registry_lock = SRWLOCK_INIT;
+#define LOCK() AcquireSRWLockExclusive(&registry_lock)
+#define UNLOCK() ReleaseSRWLockExclusive(&registry_lock)
+#else
+#include <pthread.h>
+static pthread_mutex_t registry_lock = PTHREAD_MUTEX_INITIALIZER;
+#define LOCK() pthread_mutex_lock(&registry_lock)
+#define UNLOCK() pthread_mutex_unlock(&registry_lock)
+#endif
+
+#include "fmi2_types.h"
+#include "hw_model.h"
+
+enum { INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED };
+static const char *LIFE[] = {"instantiated", "initialization mode", "step mode", "terminated"};
+#define INSTANCE_MAGIC 0x48575231u
+#define STATE_MAGIC 0x48575331u
+#define STATE_TAG "HWSTATE1"
+
+typedef struct hw_fmu_state {
+    unsigned magic;
+    struct hw_fmu_state *next;
+    hw_buf blob;
+} hw_fmu_state;
+
+typedef struct hw_instance {
+    unsigned magic;
+    struct hw_instance *next;
+    char *name;
+    fmi2CallbackFunctions cb;
+    int logging_on, life;
+    double r[HW_N_VARIABLES];
+    int b[HW_N_VARIABLES];
+    char *s[HW_N_VARIABLES];
+    int acc_ok;
+    hw_accumulator acc;
+    char init_error[HW_MSG];
+    int has_time;
+    double time, start_time;
+    int said_worn_through;
+    long long out_cycles;
+    int vr_depth[HW_N_LAWS], vr_volume[HW_N_LAWS], wear_law;
+    hw_fmu_state *states;
+} hw_instance;
+
+static hw_instance *instances = NULL;
+
+/* ---------------------------------------------------------------- plumbing */
+static void logf_(hw_instance *in, fmi2Status st, const char *fmt, ...) {
+    if (!in || !in->cb.logger) return;
+    if (st < fmi2Warning && !in->logging_on) return;
+    char buf[4 * HW_MSG];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    const char *cat = st >= fmi2Error ? "logStatusError" : st == fmi2Warning ? "logStatusWarning" : "logAll";
+    in->cb.logger(in->cb.componentEnvironment, in->name, st, cat, "%s", buf);
+}
+
+static hw_instance *checked(fmi2Component c) {
+    hw_instance *found = NULL;
+    LOCK();
+    for (hw_instance *p = instances; p; p = p->next)
+        if ((void *)p == c) found = p;
+    UNLOCK();
+    return (found && found->magic == INSTANCE_MAGIC) ? found : NULL;
+}
+
+static char *dup(const char *s) {
+    size_t n = strlen(s) + 1;
+    char *d = malloc(n);
+    if (d) memcpy(d, s, n);
+    return d;
+}
+
+static int vr_of(const char *name) {
+    for (int k = 0; k < HW_N_VARIABLES; k++)
+        if (strcmp(HW_VARIABLES[k].name, name) == 0) return k;
+    return -1;
+}
+
+static void set_starts(hw_instance *in) {
+    for (int k = 0; k < HW_N_VARIABLES; k++) {
+        const hw_variable *v = &HW_VARIABLES[k];
+        in->r[k] = v->type == HW_REAL ? v->start : 0.0;
+        in->b[k] = (v->type == HW_BOOLEAN || v->type == HW_INTEGER) ? (int)v->start : 0;
+        free(in->s[k]);
+        in->s[k] = v->type == HW_STRING ? dup(v->start_string ? v->start_string : "") : NULL;
+    }
+}
+
+static void free_model(hw_instance *in) {
+    if (in->acc_ok) hw_accumulator_free(&in->acc);
+    in->acc_ok = 0;
+}
+
+/* ---------------------------------------------------------------- parameters (hipwear.model.parameters) */
+static int check_parameters(const hw_params *p, char *err) {
+    char r[600];
+    for (int k = 0; k < HW_N_PARAMS; k++) {
+        const hw_param_check *c = &HW_PARAM_CHECKS[k];
+        const char *base = (const char *)p + c->offset;
+        if (c->kind == HW_CHECK_RANGE) {
+            double x = *(const double *)base;
+            int ok = isfinite(x) && (c->low_open ? x > c->low : x >= c->low) && (c->high_open ? x < c->high : x <= c->high);
+            if (!ok) {
+                hw_repr(x, r, sizeof r);
+                snprintf(err, HW_MSG, "%s = %s%s%s is invalid: valid is %s", c->name, r, c->unit[0] ? " " : "", c->unit,
+                         c->range);
+                return -1;
+            }
+        } else if (c->kind == HW_CHECK_CHOICE) {
+            const char *x = *(const char *const *)base;
+            int ok = 0;
+            char list[512] = "";
+            for (const char *const *q = c->choices; *q; q++) {
+                ok |= strcmp(*q, x) == 0;
+                size_t l = strlen(list);
+                snprintf(list + l, sizeof list - l, "%s'%s'", l ? ", " : "", *q);
+            }
+            if (!ok) {
+                hw_repr_str(x, r, sizeof r);
+                snprintf(err, HW_MSG, "%s = %s is invalid: valid is one of %s", c->name, r, list);
+                return -1;
+            }
+        } else if (c->kind == HW_CHECK_NAME) {
+            const char *x = *(const char *const *)base;
+            if (!x[0]) {
+                snprintf(err, HW_MSG, "%s = '' is invalid: valid is a registered model name or a CSV path", c->name);
+                return -1;
+            }
+        }
+    }
+    return 0;
+}
+
+/* ---------------------------------------------------------------- outputs (HipWear._refresh) */
+static void refresh(hw_instance *in, const hw_step_state *st) {
+    hw_accumulator *a = &in->acc;
+    if (in->out_cycles != a->run.cycles_completed) {   /* wear changes only at cycle ends */
+        for (int law = 0; law < HW_N_LAWS; law++) {
+            in->r[in->vr_depth[law]] = hw_wear_depth_max(a, law);
+            in->r[in->vr_volume[law]] = hw_wear_volume(a, law);
+        }
+        in->r[VR_wear_depth_max] = in->r[in->vr_depth[in->wear_law]];
+        in->r[VR_wear_volume] = in->r[in->vr_volume[in->wear_law]];
+        in->r[VR_cross_shear_mean] = hw_cross_shear_mean(a);
+        int n = a->setup.mesh.n;
+        hw_penetration(a->run.wear_depth + (size_t)a->setup.geometry * n, a->run.creep_depth, n,
+                       &in->r[VR_penetration_total], &in->r[VR_penetration_creep]);
+        in->out_cycles = a->run.cycles_completed;
+    }
+    in->r[VR_contact_pressure_max] = st->p_max;
+    in->r[VR_contact_semi_angle] = st->psi_max;
+    in->r[VR_contact_area] = st->contact_area;
+    in->b[VR_cycles_completed] = (int)(a->run.cycles_completed > 2147483647 ? 2147483647 : a->run.cycles_completed);
+    in->b[VR_edge_loading] = st->edge_loading;
+    in->b[VR_worn_through] = hw_worn_through(a, in->wear_law);
+}
+
+static void notice(void *env, const char *text) { logf_((hw_instance *)env, fmi2Warning, "%s", text); }
+
+/* HipWear.exit_initialization_mode: the parameters checked and the model built */
+static int initialize(hw_instance *in, char *err) {
+    hw_params p;
+    hw_params_from_values(&p, in->r, in->b, in->s);
+    if (check_parameters(&p, err)) return -1;
+    char r[64];
+    double start = in->r[VR_cycle_start_time];
+    if (!isfinite(start)) {
+        hw_repr(start, r, sizeof r);
+        snprintf(err, HW_MSG, "cycle_start_time = %s s is invalid: valid is a finite number", r);
+        return -1;
+    }
+    const char *rf = in->s[VR_result_file];
+    if (rf[0] && hw_check_output_path(rf, err)) return -1;
+    long nodes = hw_mesh_size(p.mesh_resolution, p.cup_coverage);
+    (void)nodes;
+    if (hw_accumulator_init(&in->acc, &p, in->r[VR_cycles_per_period], in->s[VR_wear_law], err)) return -1;
+    in->acc.notice = notice;
+    in->acc.notice_env = in;
+    in->wear_law = hw_law_index(in->s[VR_wear_law]);
+    in->acc_ok = 1;
+    in->out_cycles = -1;
+    return 0;
+}
+
+/* ---------------------------------------------------------------- the FMI functions */
+HW_EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
+HW_EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
+
+HW_EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
+                                        const fmi2CallbackFunctions *cb, fmi2Boolean visible, fmi2Boolean logging) {
+    hw_instance tmp;
+    memset(&tmp, 0, sizeof tmp);
+    if (cb) tmp.cb = *cb;
+    tmp.name = (char *)(name ? name : "HipWear");
+    if (type != fmi2CoSimulation) {
+        logf_(&tmp, fmi2Error, "HipWear: fmi2Instantiate: fmuType %s is invalid: HipWear supports only CoSimulation",
+              type == fmi2ModelExchange ? "ModelExchange" : "unknown");
+        return NULL;
+    }
+    if (!guid || strcmp(guid, HW_GUID) != 0) {
+        logf_(&tmp, fmi2Error, "HipWear: fmi2Instantiate: fmuGUID %s does not match this FMU's %s (a modelDescription of "
+              "another build?)", guid ? guid : "NULL", HW_GUID);
+        return NULL;
+    }
+    hw_instance *in = calloc(1, sizeof *in);
+    if (!in) {
+        logf_(&tmp, fmi2Error, "HipWear: fmi2Instantiate: out of memory");
+        return NULL;
+    }
+    in->magic = INSTANCE_MAGIC;
+    if (cb) in->cb = *cb;
+    in->name = dup(name ? name : "HipWear");
+    in->logging_on = logging != 0;
+    set_starts(in);
+    for (int law = 0; law < HW_N_LAWS; law++) {
+        char n[128];
+        snprintf(n, sizeof n, "wear_depth_max_%s", HW_LAW_NAMES[law]);
+        in->vr_depth[law] = vr_of(n);
+        snprintf(n, sizeof n, "wear_volume_%s", HW_LAW_NAMES[law]);
+        in->vr_volume[law] = vr_of(n);
+    }
+    in->life = INSTANTIATED;
+    LOCK();
+    in->next = instances;
+    instances = in;
+    UNLOCK();
+    (void)resources;
+    (void)visible;
+    return in;
+}
+
+static void free_states(hw_instance *in) {
+    hw_fmu_state *s = in->states;
+    while (s) {
+        hw_fmu_state *n = s->next;
+        s->magic = 0;
+        free(s->blob.data);
+        free(s);
+        s = n;
+    }
+    in->states = NULL;
+}
+
+HW_EXPORT void fmi2FreeInstance(fmi2Component c) {
+    LOCK();
+    hw_instance **pp = &instances, *in = NULL;
+    for (; *pp; pp = &(*pp)->next)
+        if ((void *)*pp == c) {
+            in = *pp;
+            *pp = in->next;
+            break;
+        }
+    UNLOCK();
+    if (!in) return;   /* a second free, or no instance of this FMU: nothing to do */
+    free_model(in);
+    free_states(in);
+    for (int k = 0; k < HW_N_VARIABLES; k++) free(in->s[k]);
+    free(in->name);
+    in->magic = 0;
+    free(in);
+}
+
+#define INSTANCE(fn)                                                                              \
+    hw_instance *in = checked(c);                                                                 \
+    if (!in) return fmi2Error; /* not a live instance of this FMU: refused, never dereferenced */
+
+HW_EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String cats[]) {
+    INSTANCE("fmi2SetDebugLogging");
+    in->logging_on = on != 0;
+    return fmi2OK;
+}
+
+HW_EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tol_defined, fmi2Real tol, fmi2Real start,
+                                         fmi2Boolean stop_defined, fmi2Real stop) {
+    INSTANCE("fmi2SetupExperiment");
+    char r[48], q[48];
+    if (in->life != INSTANTIATED) {
+        logf_(in, fmi2Error, "HipWear: fmi2SetupExperiment is allowed only after fmi2Instantiate (it is %s)", LIFE[in->life]);
+        return fmi2Error;
+    }
+    if (!isfinite(start)) {
+        hw_repr(start, r, sizeof r);
+        logf_(in, fmi2Error, "HipWear: fmi2SetupExperiment: startTime = %s s is invalid: valid is a finite number", r);
+        return fmi2Error;
+    }
+    if (stop_defined && !(isfinite(stop) && stop >= start)) {
+        hw_repr(stop, r, sizeof r);
+        hw_repr(start, q, sizeof q);
+        logf_(in, fmi2Error, "HipWear: fmi2SetupExperiment: stopTime = %s s is invalid: valid is a finite number >= "
+              "startTime = %s s", r, q);
+        return fmi2Error;
+    }
+    in->start_time = start;
+    return fmi2OK;
+}
+
+HW_EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
+    INSTANCE("fmi2EnterInitializationMode");
+    if (in->life != INSTANTIATED) {
+        logf_(in, fmi2Error, "HipWear: fmi2EnterInitializationMode is allowed only after fmi2Instantiate (it is %s)",
+              LIFE[in->life]);
+        return fmi2Error;
+    }
+    in->life = INITIALIZATION;
+    return fmi2OK;
+}
+
+HW_EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
+    INSTANCE("fmi2ExitInitializationMode");
+    if (in->life != INITIALIZATION) {
+        logf_(in, fmi2Error, "HipWear: fmi2ExitInitializationMode is allowed only in initialization mode (it is %s)",
+              LIFE[in->life]);
+        return fmi2Error;
+    }
+    in->life = STEPPING;
+    in->has_time = 1;
+    in->time = in->start_time;
+    free_model(in);
+    char err[HW_MSG];
+    if (initialize(in, err)) {
+        snprintf(in->init_error, sizeof in->init_error, "HipWear initialization failed: %s", err);
+        logf_(in, fmi2Error, "%s", in->init_error);
+        return fmi2Error;
+    }
+    in->init_error[0] = 0;
+    hw_step_state st;
+    double load[3] = {in->r[VR_load_x], in->r[VR_load_y], in->r[VR_load_z]};
+    if (hw_accumulator_probe(&in->acc, load, &st, err)) {
+        free_model(in);
+        snprintf(in->init_error, sizeof in->init_error, "HipWear initialization failed: %s", err);
+        logf_(in, fmi2Error, "%s", in->init_error);
+        return fmi2Error;
+    }
+    refresh(in, &st);
+    return fmi2OK;
+}
+
+HW_EXPORT fmi2Status fmi2Terminate(fmi2Component c) {
+    INSTANCE("fmi2Terminate");
+    if (in->life != STEPPING) {
+        logf_(in, fmi2Error, "HipWear: fmi2Terminate is allowed only after fmi2ExitInitializationMode (it is %s)",
+              LIFE[in->life]);
+        return fmi2Error;
+    }
+    in->life = TERMINATED;
+    const char *rf = in->s[VR_result_file];
+    if (rf[0] && in->acc_ok) {
+        char err[HW_MSG];
+        if (!in->acc.run.has_last) {
+            logf_(in, fmi2Warning, "result_file: no cycle completed, nothing written to %s", rf);
+        } else if (hw_check_output_path(rf, err) || hw_write_maps(&in->acc, rf, err)) {
+            logf_(in, fmi2Error, "%s", err);
+            return fmi2Error;
+        }
+    }
+    return fmi2OK;
+}
+
+HW_EXPORT fmi2Status fmi2Reset(fmi2Component c) {
+    INSTANCE("fmi2Reset");
+    free_model(in);
+    set_starts(in);
+    in->life = INSTANTIATED;
+    in->has_time = 0;
+    in->time = in->start_time = 0.0;
+    in->said_worn_through = 0;
+    in->init_error[0] = 0;
+    return fmi2OK;
+}
+
+/* ---------------------------------------------------------------- values */
+static const char *TYPE_NAMES[] = {"Real", "Integer", "Boolean", "String"};
+
+static int check_vr(hw_instance *in, fmi2ValueReference vr, int type, const char *fn) {
+    if (vr >= HW_N_VARIABLES) {
+        logf_(in, fmi2Error, "HipWear: %s: valueReference %u is not a variable of this FMU (valid: 0 to %d, see "
+              "modelDescription.xml)", fn, vr, HW_N_VARIABLES - 1);
+        return -1;
+    }
+    const hw_variable *v = &HW_VARIABLES[vr];
+    if (v->type != type) {
+        logf_(in, fmi2Error, "HipWear: %s: valueReference %u (%s) is of type %s, not %s: use fmi2%s%s", fn, vr, v->name,
+              TYPE_NAMES[v->type], TYPE_NAMES[type], strncmp(fn, "fmi2Set", 7) == 0 ? "Set" : "Get", TYPE_NAMES[v->type]);
+        return -1;
+    }
+    return 0;
+}
+
+static int check_settable(hw_instance *in, const fmi2ValueReference vr[], size_t n, int type, const char *fn) {
+    if (in->life == TERMINATED) {
+        logf_(in, fmi2Error, "HipWear: %s after fmi2Terminate: nothing can be set (call fmi2Reset to start again)", fn);
+        return -1;
+    }
+    if (n && !vr) {
+        logf_(in, fmi2Error, "HipWear: %s: vr = NULL with nvr = %zu", fn, n);
+        return -1;
+    }
+    for (size_t k = 0; k < n; k++) {
+        if (check_vr(in, vr[k], type, fn)) return -1;
+        const hw_variable *v = &HW_VARIABLES[vr[k]];
+        if (v->causality == HW_OUTPUT) {
+            logf_(in, fmi2Error, "HipWear: %s: %s (valueReference %u) is an output and cannot be set", fn, v->name, vr[k]);
+            return -1;
+        }
+        if (v->causality == HW_PARAMETER && in->life != INSTANTIATED && in->life != INITIALIZATION) {
+            logf_(in, fmi2Error, "HipWear: %s: %s is a fixed parameter: it can be set only before "
+                  "fmi2ExitInitializationMode (it is %s now)", fn, v->name, LIFE[in->life]);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+static int check_gettable(hw_instance *in, const fmi2ValueReference vr[], size_t n, const void *values, int type,
+                          const char *fn) {
+    if (n && (!vr || !values)) {
+        logf_(in, fmi2Error, "HipWear: %s: NULL arrays with nvr = %zu", fn, n);
+        return -1;
+    }
+    for (size_t k = 0; k < n; k++)
+        if (check_vr(in, vr[k], type, fn)) return -1;
+    return 0;
+}
+
+HW_EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]) {
+    INSTANCE("fmi2GetReal");
+    if (check_gettable(in, vr, n, v, HW_REAL, "fmi2GetReal")) return fmi2Error;
+    for (size_t k = 0; k < n; k++) v[k] = in->r[vr[k]];
+    return fmi2OK;
+}
+
+HW_EXPORT fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]) {
+    INSTANCE("fmi2GetInteger");
+    if (check_gettable(in, vr, n, v, HW_INTEGER, "fmi2GetInteger")) return fmi2Error;
+    for (size_t k = 0; k < n; k++) v[k] = in->b[vr[k]];
+    return fmi2OK;
+}
+
+HW_EXPORT fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]) {
+    INSTANCE("fmi2GetBoolean");
+    if (check_gettable(in, vr, n, v, HW_BOOLEAN, "fmi2GetBoolean")) return fmi2Error;
+    for (size_t k = 0; k < n; k++) v[k] = in->b[vr[k]] ? fmi2True : fmi2False;
+    return fmi2OK;
+}
+
+HW_EXPORT fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]) {
+    INSTANCE("fmi2GetString");
+    if (check_gettable(in, vr, n, v, HW_STRING, "fmi2GetString")) return fmi2Error;
+    for (size_t k = 0; k < n; k++) v[k] = in->s[vr[k]];
+    return fmi2OK;
+}
+
+HW_EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]) {
+    INSTANCE("fmi2SetReal");
+    if (check_settable(in, vr, n, HW_REAL, "fmi2SetReal") || (n && !v)) return fmi2Error;
+    for (size_t k = 0; k < n; k++) in->r[vr[k]] = v[k];
+    return fmi2OK;
+}
+
+HW_EXPORT fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]) {
+    INSTANCE("fmi2SetInteger");
+    if (check_settable(in, vr, n, HW_INTEGER, "fmi2SetInteger") || (n && !v)) return fmi2Error;
+    for (size_t k = 0; k < n; k++) in->b[vr[k]] = v[k];
+    return fmi2OK;
+}
+
+HW_EXPORT fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Boolean v[]) {
+    INSTANCE("fmi2SetBoolean");
+    if (check_settable(in, vr, n, HW_BOOLEAN, "fmi2SetBoolean") || (n && !v)) return fmi2Error;
+    for (size_t k = 0; k < n; k++) in->b[vr[k]] = v[k] != 0;
+    return fmi2OK;
+}
+
+/* UTF-8 check as Python's decoder words it: 0 if valid, else the offset of the first bad byte */
+static long utf8_error(const unsigned char *s, const char **why) {
+    for (long i = 0; s[i];) {
+        unsigned char c = s[i];
+        int len = c < 0x80 ? 1 : (c >> 5) == 6 ? 2 : (c >> 4) == 14 ? 3 : (c >> 3) == 30 ? 4 : 0;
+        if (!len || (c == 0xc0 || c == 0xc1 || c > 0xf4)) { *why = "invalid start byte"; return i; }
+        for (int k = 1; k < len; k++)
+            if ((s[i + k] >> 6) != 2) { *why = s[i + k] ? "invalid continuation byte" : "unexpected end of data"; return i; }
+        i += len;
+    }
+    return -1;
+}
+
+static void bytes_repr(const unsigned char *s, char *out, size_t size) {   /* Python's repr(bytes) */
+    size_t k = 0;
+    out[k++] = 'b';
+    out[k++] = '\'';
+    for (; *s && k + 6 < size; s++) {
+        if (*s == '\\' || *s == '\'') { out[k++] = '\\'; out[k++] = (char)*s; }
+        else if (*s >= 0x20 && *s < 0x7f) out[k++] = (char)*s;
+        else k += (size_t)snprintf(out + k, size - k, "\\x%02x", *s);
+    }
+    out[k++] = '\'';
+    out[k] = 0;
+}
+
+HW_EXPORT fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String v[]) {
+    INSTANCE("fmi2SetString");
+    if (check_settable(in, vr, n, HW_STRING, "fmi2SetString") || (n && !v)) return fmi2Error;
+    for (size_t k = 0; k < n; k++) {
+        const char *name = HW_VARIABLES[vr[k]].name, *why = "";
+        if (!v[k]) {
+            logf_(in, fmi2Error, "HipWear: fmi2SetString: %s = NULL is invalid: valid is a UTF-8 string", name);
+            return fmi2Error;
+        }
+        if (strlen(v[k]) > 65536) {
+            logf_(in, fmi2Error, "HipWear: fmi2SetString: %s is %zu bytes long: valid is at most 65536", name, strlen(v[k]));
+            return fmi2Error;
+        }
+        long bad = utf8_error((const unsigned char *)v[k], &why);
+        if (bad >= 0) {
+            char r[512];
+            bytes_repr((const unsigned char *)v[k], r, sizeof r);
+            logf_(in, fmi2Error, "HipWear: fmi2SetString: %s = %s is invalid: valid is a UTF-8 string (%s at byte %ld)",
+                  name, r, why, bad);
+            return fmi2Error;
+        }
+    }
+    for (size_t k = 0; k < n; k++) {
+        char *d = dup(v[k]);
+        if (!d) return fmi2Error;
+        free(in->s[vr[k]]);
+        in->s[vr[k]] = d;
+    }
+    return fmi2OK;
+}
+
+/* ---------------------------------------------------------------- stepping */
+static fmi2Status do_step(hw_instance *in, double t, double h) {
+    char r[48], err[HW_MSG];
+    if (!in->acc_ok) {
+        logf_(in, fmi2Error, "%s", in->init_error[0] ? in->init_error : "HipWear is not initialized");
+        return fmi2Error;
+    }
+    hw_accumulator *a = &in->acc;
+    double period = a->setup.params.cycle_period;
+    long long work = hw_step_work(a, h);
+    if (work > (long long)HW_MAX_STEP_NODE_STEPS) {
+        int n = a->setup.mesh.n;
+        double passes = floor(HW_MAX_STEP_NODE_STEPS / n) - (a->setup.contact.field ? HW_FIELD_SOLVE_ITERATIONS + 1 : 0);
+        double longest = (passes - 1.0) * period;
+        hw_repr(h, r, sizeof r);
+        if (longest > 0)
+            logf_(in, fmi2Error, "HipWear step at t = %g s refused: communicationStepSize = %s s is invalid: valid is "
+                  "(0, %g] s (a step may cost at most %g node-steps: %d nodes times the cycles it spans; book more real "
+                  "cycles per simulated cycle with cycles_per_period)", t, r, longest, HW_MAX_STEP_NODE_STEPS, n);
+        else
+            logf_(in, fmi2Error, "HipWear step at t = %g s refused: communicationStepSize = %s s is invalid: a step on "
+                  "this mesh (%d nodes) costs more than %g node-steps; choose a coarser mesh_resolution", t, r, n,
+                  HW_MAX_STEP_NODE_STEPS);
+        return fmi2Error;
+    }
+    double load[3] = {in->r[VR_load_x], in->r[VR_load_y], in->r[VR_load_z]};
+    double omega[3] = {in->r[VR_omega_x], in->r[VR_omega_y], in->r[VR_omega_z]};
+    double t0 = t, t1 = t + h, start = in->r[VR_cycle_start_time], tol = 1e-9 * period;
+    if (t1 <= start + tol) {   /* pre-roll: checked, not booked */
+        if (hw_validate_step(h, load, omega, err)) {
+            hw_repr(t, r, sizeof r);
+            logf_(in, fmi2Error, "HipWear step at t = %s s refused: %s", r, err);
+            return fmi2Error;
+        }
+        return fmi2OK;
+    }
+    double step = t0 < start - tol ? t1 - (t0 > start ? t0 : start) : h;
+    int closed;
+    if (hw_accumulator_step(a, step, load, omega, &closed, err)) {
+        hw_repr(t, r, sizeof r);
+        logf_(in, fmi2Error, "HipWear step at t = %s s refused: %s", r, err);
+        return fmi2Error;
+    }
+    refresh(in, &a->run.current);
+    if (in->b[VR_worn_through] && !in->said_worn_through) {
+        in->said_worn_through = 1;
+        logf_(in, fmi2Warning, "worn through: the wear depth of %s (%.6g m) has reached the cup thickness (%g m) after "
+              "%lld cycles x cycles_per_period %g; wear beyond it has no physical meaning", in->s[VR_wear_law],
+              in->r[VR_wear_depth_max], a->setup.params.cup_thickness, a->run.cycles_completed, a->setup.cycles_per_period);
+    }
+    return fmi2OK;
+}
+
+HW_EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_prior) {
+    INSTANCE("fmi2DoStep");
+    char r[48], q[48];
+    if (in->life != STEPPING) {
+        logf_(in, fmi2Error, "HipWear: fmi2DoStep is allowed only between fmi2ExitInitializationMode and fmi2Terminate "
+              "(it is %s)", LIFE[in->life]);
+        return fmi2Error;
+    }
+    if (!isfinite(t)) {
+        hw_repr(t, r, sizeof r);
+        logf_(in, fmi2Error, "HipWear: fmi2DoStep: currentCommunicationPoint = %s s is invalid: valid is a finite number", r);
+        return fmi2Error;
+    }
+    if (!(isfinite(h) && h > 0.0)) {
+        hw_repr(h, r, sizeof r);
+        logf_(in, fmi2Error, "HipWear: fmi2DoStep: communicationStepSize = %s s is invalid: valid is a finite number > 0", r);
+        return fmi2Error;
+    }
+    double expected = in->has_time ? in->time : t;
+    if (fabs(t - expected) > 1e-9 * fmax(1.0, fabs(expected)) + 1e-6 * h) {
+        hw_repr(t, r, sizeof r);
+        hw_repr(expected, q, sizeof q);
+        logf_(in, fmi2Error, "HipWear: fmi2DoStep: currentCommunicationPoint = %s s is invalid: valid is %s s, where the "
+              "previous step ended (restore a saved FMU state to go back)", r, q);
+        return fmi2Error;
+    }
+    fmi2Status st = do_step(in, t, h);
+    if (st == fmi2OK) {
+        in->time = t + h;
+        in->has_time = 1;
+    }
+    return st;
+}
+
+HW_EXPORT fmi2Status fmi2CancelStep(fmi2Component c) {
+    INSTANCE("fmi2CancelStep");
+    logf_(in, fmi2Error, "HipWear: fmi2CancelStep: steps are synchronous, there is nothing to cancel");
+    return fmi2Error;
+}
+
+static fmi2Status no_status(fmi2Component c, const char *fn) {
+    INSTANCE(fn);
+    logf_(in, fmi2Error, "HipWear: %s: steps are synchronous; no status of this kind is provided", fn);
+    return fmi2Error;
+}
+
+HW_EXPORT fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *v) {
+    return no_status(c, "fmi2GetStatus");
+}
+HW_EXPORT fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *v) {
+    hw_instance *in = checked(c);
+    if (in && s == fmi2LastSuccessfulTime && v) {
+        *v = in->time;
+        return fmi2OK;
+    }
+    return no_status(c, "fmi2GetRealStatus");
+}
+HW_EXPORT fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *v) {
+    return no_status(c, "fmi2GetIntegerStatus");
+}
+HW_EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *v) {
+    hw_instance *in = checked(c);
+    if (in && s == fmi2Terminated && v) {
+        *v = fmi2False;
+        return fmi2OK;
+    }
+    return no_status(c, "fmi2GetBooleanStatus");
+}
+HW_EXPORT fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *v) {
+    return no_status(c, "fmi2GetStringStatus");
+}
+
+HW_EXPORT fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                                 const fmi2Integer order[], const fmi2Real v[]) {
+    INSTANCE("fmi2SetRealInputDerivatives");
+    logf_(in, fmi2Error, "HipWear: fmi2SetRealInputDerivatives: inputs are held over a step (canInterpolateInputs = "
+          "false)");
+    return fmi2Error;
+}
+HW_EXPORT fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                                  const fmi2Integer order[], fmi2Real v[]) {
+    INSTANCE("fmi2GetRealOutputDerivatives");
+    logf_(in, fmi2Error, "HipWear: fmi2GetRealOutputDerivatives: not provided (maxOutputDerivativeOrder = 0)");
+    return fmi2Error;
+}
+HW_EXPORT fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
+                                                  const fmi2ValueReference z[], size_t nz, const fmi2Real du[],
+                                                  fmi2Real dz[]) {
+    INSTANCE("fmi2GetDirectionalDerivative");
+    logf_(in, fmi2Error, "HipWear: fmi2GetDirectionalDerivative: not provided (providesDirectionalDerivative = false)");
+    return fmi2Error;
+}
+
+/* ---------------------------------------------------------------- states */
+static void put_header(hw_buf *b, const hw_instance *in) {
+    char tag[8], model[16] = {0}, version[16] = {0};
+    memcpy(tag, STATE_TAG, 8);
+    snprintf(model, sizeof model, "%s", HW_MODEL_NAME);
+    snprintf(version, sizeof version, "%s", HW_VERSION);
+    hw_buf_put(b, tag, 8);
+    hw_buf_put(b, model, 16);
+    hw_buf_put(b, version, 16);
+    hw_buf_put_i64(b, HW_N_VARIABLES);
+    hw_buf_put_i64(b, in->acc_ok ? in->acc.setup.mesh.n : 0);
+    hw_buf_put_i64(b, in->life);
+    hw_buf_put_i64(b, in->has_time);
+    hw_buf_put_f64(b, in->time);
+    hw_buf_put_f64(b, in->start_time);
+    hw_buf_put_i64(b, in->said_worn_through);
+    hw_buf_put_i64(b, in->out_cycles);
+}
+
+static void snapshot(const hw_instance *in, hw_buf *b) {
+    put_header(b, in);
+    hw_buf_put(b, in->r, sizeof in->r);
+    for (int k = 0; k < HW_N_VARIABLES; k++) hw_buf_put_i64(b, in->b[k]);
+    for (int k = 0; k < HW_N_VARIABLES; k++) {
+        long long len = in->s[k] ? (long long)strlen(in->s[k]) : -1;
+        hw_buf_put_i64(b, len);
+        if (len > 0) hw_buf_put(b, in->s[k], (size_t)len);
+    }
+    if (in->acc_ok) hw_accumulator_save(&in->acc, b);
+}
+
+typedef struct {
+    long long nodes, life, has_time, said, out_cycles;
+    double time, start_time;
+    double r[HW_N_VARIABLES];
+    int bv[HW_N_VARIABLES];
+    char *s[HW_N_VARIABLES];
+    size_t acc_pos;
+} parsed_state;
+
+static void free_parsed(parsed_state *p) {
+    for (int k = 0; k < HW_N_VARIABLES; k++) free(p->s[k]);
+}
+
+/* a state checked whole: its header, its size, every value; nothing of it is used before */
+static int parse_state(hw_buf *b, parsed_state *p, char *err) {
+    memset(p, 0, sizeof *p);
+    b->pos = 0;
+    char tag[8], model[17] = {0}, version[17] = {0};
+    long long nvars;
+    if (hw_buf_get(b, tag, 8) || memcmp(tag, STATE_TAG, 8) != 0) {
+        snprintf(err, HW_MSG, "the data is not a HipWear native FMU state (pickled or foreign states are refused)");
+        return -1;
+    }
+    if (hw_buf_get(b, model, 16) || hw_buf_get(b, version, 16) || hw_buf_get_i64(b, &nvars)) {
+        snprintf(err, HW_MSG, "the state is cut short in its header");
+        return -1;
+    }
+    if (strcmp(model, HW_MODEL_NAME) != 0 || strcmp(version, HW_VERSION) != 0) {
+        snprintf(err, HW_MSG, "the state is of %s %s, this FMU is %s %s", model, version, HW_MODEL_NAME, HW_VERSION);
+        return -1;
+    }
+    if (nvars != HW_N_VARIABLES) {
+        snprintf(err, HW_MSG, "the state holds %lld variables, this FMU has %d", nvars, HW_N_VARIABLES);
+        return -1;
+    }
+    if (hw_buf_get_i64(b, &p->nodes) || hw_buf_get_i64(b, &p->life) || hw_buf_get_i64(b, &p->has_time) ||
+        hw_buf_get_f64(b, &p->time) || hw_buf_get_f64(b, &p->start_time) || hw_buf_get_i64(b, &p->said) ||
+        hw_buf_get_i64(b, &p->out_cycles)) {
+        snprintf(err, HW_MSG, "the state is cut short in its header");
+        return -1;
+    }
+    long long max_nodes = hw_mesh_size(HW_MIN_MESH_RESOLUTION, HW_MAX_COVERAGE);
+    if (p->nodes < 0 || p->nodes > max_nodes || p->life < INSTANTIATED || p->life > TERMINATED ||
+        (p->has_time != 0 && p->has_time != 1) || !isfinite(p->time) || !isfinite(p->start_time) ||
+        (p->said != 0 && p->said != 1)) {
+        snprintf(err, HW_MSG, "the state's header is not of this FMU (nodes %lld, life %lld)", p->nodes, p->life);
+        return -1;
+    }
+    if (hw_buf_get(b, p->r, sizeof p->r)) {
+        snprintf(err, HW_MSG, "the state is cut short in its values");
+        return -1;
+    }
+    for (int k = 0; k < HW_N_VARIABLES; k++) {
+        long long v;
+        if (hw_buf_get_i64(b, &v) || v < INT32_MIN || v > INT32_MAX) {
+            snprintf(err, HW_MSG, "the state is cut short in its values");
+            return -1;
+        }
+        p->bv[k] = (int)v;
+        const hw_variable *var = &HW_VARIABLES[k];
+        if (var->type == HW_BOOLEAN && v != 0 && v != 1) {
+            snprintf(err, HW_MSG, "the state's %s is %lld: valid is 0 or 1", var->name, v);
+            return -1;
+        }
+        if (var->type == HW_REAL && var->causality != HW_PARAMETER && !isfinite(p->r[k])) {
+            snprintf(err, HW_MSG, "the state's %s is %g: valid is a finite number", var->name, p->r[k]);
+            return -1;
+        }
+    }
+    for (int k = 0; k < HW_N_VARIABLES; k++) {
+        long long len;
+        if (hw_buf_get_i64(b, &len) || len < -1 || len > 65536) {
+            free_parsed(p);
+            snprintf(err, HW_MSG, "the state's strings are not of this FMU");
+            return -1;
+        }
+        if ((len >= 0) != (HW_VARIABLES[k].type == HW_STRING)) {
+            free_parsed(p);
+            snprintf(err, HW_MSG, "the state's variable %s has the wrong type", HW_VARIABLES[k].name);
+            return -1;
+        }
+        if (len < 0) continue;
+        p->s[k] = malloc((size_t)len + 1);
+        if (!p->s[k] || hw_buf_get(b, p->s[k], (size_t)len)) {
+            free_parsed(p);
+            snprintf(err, HW_MSG, "the state is cut short in its strings");
+            return -1;
+        }
+        p->s[k][len] = 0;
+        const char *why;
+        if (strlen(p->s[k]) != (size_t)len || utf8_error((unsigned char *)p->s[k], &why) >= 0) {
+            free_parsed(p);
+            snprintf(err, HW_MSG, "the state's %s is not a UTF-8 string", HW_VARIABLES[k].name);
+            return -1;
+        }
+    }
+    p->acc_pos = b->pos;
+    if (p->nodes > 0) {
+        if (hw_accumulator_check_saved(b, (int)p->nodes, err)) {
+            free_parsed(p);
+            return -1;
+        }
+    } else if (b->pos != b->size) {
+        free_parsed(p);
+        snprintf(err, HW_MSG, "the state has %zu bytes after its end", b->size - b->pos);
+        return -1;
+    }
+    return 0;
+}
+
+static int same_parameter(const hw_instance *in, const parsed_state *p, int k) {
+    const hw_variable *v = &HW_VARIABLES[k];
+    if (v->type == HW_REAL) return in->r[k] == p->r[k] || (isnan(in->r[k]) && isnan(p->r[k]));
+    if (v->type == HW_STRING) return strcmp(in->s[k], p->s[k]) == 0;
+    return in->b[k] == p->bv[k];
+}
+
+static void value_text(const parsed_state *p, const hw_instance *in, int k, int theirs, char *out, size_t size) {
+    const hw_variable *v = &HW_VARIABLES[k];
+    if (v->type == HW_REAL) hw_repr(theirs ? p->r[k] : in->r[k], out, size);
+    else if (v->type == HW_STRING) hw_repr_str(theirs ? p->s[k] : in->s[k], out, size);
+    else snprintf(out, size, "%s", (theirs ? p->bv[k] : in->b[k]) ? "True" : "False");
+}
+
+/* HipWear._set_fmu_state: into this instance (same parameters) or into a new one (which takes them);
+ * the result_file stays the instance's own: a state never chooses a file to write */
+static int restore(hw_instance *in, hw_buf *blob, char *err) {
+    parsed_state p;
+    if (parse_state(blob, &p, err)) return -1;
+    int rf = VR_result_file;
+    if (in->acc_ok || in->life == STEPPING || in->life == TERMINATED) {
+        for (int k = 0; k < HW_N_VARIABLES; k++) {
+            if (HW_VARIABLES[k].causality != HW_PARAMETER || k == rf || same_parameter(in, &p, k)) continue;
+            char a[600], b[600];
+            value_text(&p, in, k, 1, a, sizeof a);
+            value_text(&p, in, k, 0, b, sizeof b);
+            snprintf(err, HW_MSG, "it was saved with %s = %s, this instance has %s = %s; restore it into an instance "
+                     "with the same parameters, or into a new one before initialization", HW_VARIABLES[k].name, a,
+                     HW_VARIABLES[k].name, b);
+            free_parsed(&p);
+            return -1;
+        }
+    }
+    /* the parameters the state brings (all but result_file), the inputs and the outputs */
+    double r[HW_N_VARIABLES];
+    int bv[HW_N_VARIABLES];
+    memcpy(r, p.r, sizeof r);
+    memcpy(bv, p.bv, sizeof bv);
+    hw_accumulator fresh;
+    int have_fresh = 0;
+    if (p.nodes > 0 && !in->acc_ok) {
+        hw_instance trial = *in;   /* the saved parameters must make a model here */
+        memcpy(trial.r, r, sizeof r);
+        memcpy(trial.b, bv, sizeof bv);
+        for (int k = 0; k < HW_N_VARIABLES; k++) trial.s[k] = k == rf ? in->s[k] : p.s[k] ? p.s[k] : in->s[k];
+        trial.acc_ok = 0;
+        char why[HW_MSG];
+        if (initialize(&trial, why)) {
+            snprintf(err, HW_MSG, "its parameters do not make a model here: %s", why);
+            free_parsed(&p);
+            return -1;
+        }
+        fresh = trial.acc;
+        have_fresh = 1;
+        if (fresh.setup.mesh.n != p.nodes) {
+            hw_accumulator_free(&fresh);
+            snprintf(err, HW_MSG, "its mesh has %lld nodes, the model of its parameters %d", p.nodes, fresh.setup.mesh.n);
+            free_parsed(&p);
+            return -1;
+        }
+    } else if (p.nodes > 0 && in->acc.setup.mesh.n != p.nodes) {
+        snprintf(err, HW_MSG, "its mesh has %lld nodes, this instance's %d", p.nodes, in->acc.setup.mesh.n);
+        free_parsed(&p);
+        return -1;
+    }
+    /* every check passed: change the instance */
+    for (int k = 0; k < HW_N_VARIABLES; k++) {
+        if (k == rf) continue;
+        in->r[k] = r[k];
+        in->b[k] = bv[k];
+        if (p.s[k]) {
+            free(in->s[k]);
+            in->s[k] = p.s[k];
+            p.s[k] = NULL;
+        }
+    }
+    free_parsed(&p);
+    if (have_fresh) {
+        free_model(in);
+        in->acc = fresh;
+        in->acc.notice = notice;
+        in->acc.notice_env = in;
+        in->acc_ok = 1;
+        in->wear_law = hw_law_index(in->s[VR_wear_law]);
+    } else if (p.nodes == 0) {
+        free_model(in);   /* saved before initialization: fmi2ExitInitializationMode builds the model again */
+    }
+    if (p.nodes > 0) {
+        blob->pos = p.acc_pos;
+        hw_accumulator_load(&in->acc, blob);
+    }
+    in->life = (int)p.life;
+    in->has_time = (int)p.has_time;
+    in->time = p.time;
+    in->start_time = p.start_time;
+    in->said_worn_through = (int)p.said;
+    in->out_cycles = p.out_cycles;
+    in->init_error[0] = 0;
+    return 0;
+}
+
+static hw_fmu_state *own_state(hw_instance *in, fmi2FMUstate s) {
+    for (hw_fmu_state *p = in->states; p; p = p->next)
+        if ((void *)p == s && p->magic == STATE_MAGIC) return p;
+    return NULL;
+}
+
+HW_EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
+    INSTANCE("fmi2GetFMUstate");
+    if (!state) {
+        logf_(in, fmi2Error, "HipWear: fmi2GetFMUstate: FMUstate = NULL is invalid: valid is a pointer to a state");
+        return fmi2Error;
+    }
+    hw_fmu_state *s = *state ? own_state(in, *state) : NULL;
+    int fresh = s == NULL;
+    if (fresh) {
+        s = calloc(1, sizeof *s);
+        if (!s) return fmi2Error;
+        s->magic = STATE_MAGIC;
+    }
+    hw_buf b = {0};
+    snapshot(in, &b);
+    if (b.failed) {
+        free(b.data);
+        if (fresh) free(s);
+        logf_(in, fmi2Error, "HipWear: fmi2GetFMUstate: out of memory");
+        return fmi2Error;
+    }
+    free(s->blob.data);
+    s->blob = b;
+    if (fresh) {
+        s->next = in->states;
+        in->states = s;
+    }
+    *state = s;
+    return fmi2OK;
+}
+
+HW_EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
+    INSTANCE("fmi2SetFMUstate");
+    if (!state) {
+        logf_(in, fmi2Error, "HipWear: fmi2SetFMUstate: a NULL state is invalid: valid is a state of this instance");
+        return fmi2Error;
+    }
+    hw_fmu_state *s = own_state(in, state);
+    if (!s) {
+        logf_(in, fmi2Error, "HipWear: fmi2SetFMUstate: the state is not a state of this instance");
+        return fmi2Error;
+    }
+    char err[HW_MSG];
+    if (restore(in, &s->blob, err)) {
+        logf_(in, fmi2Error, "HipWear: the FMU state is refused: %s", err);
+        return fmi2Error;
+    }
+    return fmi2OK;
+}
+
+HW_EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
+    INSTANCE("fmi2FreeFMUstate");
+    if (!state || !*state) return fmi2OK;
+    hw_fmu_state **pp = &in->states;
+    for (; *pp; pp = &(*pp)->next)
+        if ((void *)*pp == *state) {
+            hw_fmu_state *s = *pp;
+            *pp = s->next;
+            s->magic = 0;
+            free(s->blob.data);
+            free(s);
+            *state = NULL;
+            return fmi2OK;
+        }
+    logf_(in, fmi2Error, "HipWear: fmi2FreeFMUstate: the state is not a state of this instance");
+    return fmi2Error;
+}
+
+HW_EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
+    INSTANCE("fmi2SerializedFMUstateSize");
+    hw_fmu_state *s = state ? own_state(in, state) : NULL;
+    if (!s || !size) {
+        logf_(in, fmi2Error, "HipWear: fmi2SerializedFMUstateSize: the state is not a state of this instance");
+        return fmi2Error;
+    }
+    *size = s->blob.size;
+    return fmi2OK;
+}
+
+HW_EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte data[], size_t size) {
+    INSTANCE("fmi2SerializeFMUstate");
+    hw_fmu_state *s = state ? own_state(in, state) : NULL;
+    if (!s) {
+        logf_(in, fmi2Error, "HipWear: fmi2SerializeFMUstate: the state is not a state of this instance");
+        return fmi2Error;
+    }
+    if (!data || size < s->blob.size) {
+        logf_(in, fmi2Error, "HipWear: fmi2SerializeFMUstate: size = %zu is invalid: valid is at least %zu bytes "
+              "(fmi2SerializedFMUstateSize)", size, s->blob.size);
+        return fmi2Error;
+    }
+    memcpy(data, s->blob.data, s->blob.size);
+    return fmi2OK;
+}
+
+HW_EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte data[], size_t size, fmi2FMUstate *state) {
+    INSTANCE("fmi2DeSerializeFMUstate");
+    char err[HW_MSG];
+    if (!state || (!data && size)) {
+        logf_(in, fmi2Error, "HipWear: fmi2DeSerializeFMUstate: NULL data or state pointer");
+        return fmi2Error;
+    }
+    hw_buf b = {(unsigned char *)data, size, size, 0, 0};
+    parsed_state p;
+    if (parse_state(&b, &p, err)) {   /* checked whole before anything is kept */
+        logf_(in, fmi2Error, "HipWear: fmi2DeSerializeFMUstate: %s", err);
+        return fmi2Error;
+    }
+    free_parsed(&p);
+    hw_fmu_state *s = calloc(1, sizeof *s);
+    unsigned char *copy = malloc(size ? size : 1);
+    if (!s || !copy) {
+        free(s);
+        free(copy);
+        logf_(in, fmi2Error, "HipWear: fmi2DeSerializeFMUstate: out of memory for %zu bytes", size);
+        return fmi2Error;
+    }
+    memcpy(copy, data, size);
+    s->magic = STATE_MAGIC;
+    s->blob.data = copy;
+    s->blob.size = s->blob.cap = size;
+    s->next = in->states;
+    in->states = s;
+    *state = s;
+    return fmi2OK;
+}

@@ -1,0 +1,208 @@
+/*
+ * hipwear's wear model in C: the native runtime of HipWear.fmu (no Python on the target).
+ *
+ * One design in two languages: each C file mirrors a module of the Python core (hipwear/model)
+ * and its functions keep the Python names, so that a reader can hold them side by side:
+ *
+ *   mesh.c        hipwear.model.frames, hipwear.model.mesh   (cup_pole, cup_frame, CupMesh.build)
+ *   contact.c     hipwear.model.contact.*                    (fitted, elastic_foundation, hertz, worn)
+ *   laws.c        hipwear.model.laws.archard, .liu           (the six built-in laws)
+ *   kernels.c     hipwear.model.kernels, kinematics, cross_shear (the per-step pass, step_matrix, CS)
+ *   step.c        hipwear.model.step                         (validate_step, plan_step, rim_rule, ...)
+ *   cycle.c       hipwear.model.cycle, hipwear.model.longterm, hipwear.model.creep
+ *   accumulator.c hipwear.model.accumulator                  (WearAccumulator: init, step, probe, outputs)
+ *   output.c      hipwear.io.output (the maps CSV), repr of numbers as Python writes them
+ *   state.c       the FMU state as bytes, checked before anything is read from it
+ *   fmi2.c        the FMI 2.0 glue (hipwear.fmi.boundary + fmu_src/hipwear_slave.py)
+ *
+ * hw_generated.h is written at build time from the one declaration of every variable, parameter,
+ * law, reference and calibration table (hipwear.fmi.variables, hipwear.model.parameters,
+ * hipwear.citations, the tables in models/contact): nothing is declared twice.
+ * Units are SI throughout. Property tests hold this core equal to the Python core to 1e-12.
+ */
+#ifndef HW_MODEL_H
+#define HW_MODEL_H
+
+#include <stddef.h>
+#include "hw_generated.h"
+
+#define HW_MSG 1024
+
+/* ---------------------------------------------------------------- frames and mesh (mesh.c) */
+typedef struct {
+    int n;               /* nodes */
+    double radius;       /* cup radius r_c [m] */
+    double coverage;     /* polar angle of the rim [rad] */
+    double frame[9];     /* row-major 3x3: columns x_c, y_c, z_c of the cup frame */
+    double *normal;      /* n x 3 */
+    double *area;        /* n [m^2] */
+    double *theta;       /* n, polar angle from the pole [rad] */
+    double *phi;         /* n, azimuth [rad] */
+    double *basis;       /* n x 9: normal, tangent1, tangent2 */
+} hw_mesh;
+
+void hw_cup_pole(double anteversion, double inclination, int right, double out[3]);
+void hw_cup_frame(double anteversion, double inclination, int right, double frame[9]);
+int hw_mesh_build(hw_mesh *m, double radius, double resolution, double anteversion, double inclination,
+                  int right, double coverage, char *err);
+void hw_mesh_free(hw_mesh *m);
+long hw_mesh_size(double resolution, double coverage);   /* nodes the mesh will have, before building */
+
+/* ---------------------------------------------------------------- contact (contact.c) */
+enum { HW_FITTED, HW_ELASTIC_FOUNDATION, HW_HERTZ, HW_WORN_ELASTIC_FOUNDATION };
+enum { HW_SHAPE_POWER, HW_SHAPE_LINEAR };
+
+typedef struct {
+    double load, p_max, psi_max, exponent, eccentricity;
+    int extrapolated;
+} hw_patch;
+
+typedef struct {
+    int kind, shape, field;
+    double cup_radius, clearance, thickness, modulus;       /* modulus: constrained K [Pa] */
+    double effective_radius, effective_modulus, load_limit; /* hertz */
+    const hw_table *table;                                  /* fitted */
+    double *ln_load, *ln_p, *ln_psi;
+    int rows;
+} hw_contact;
+
+int hw_make_contact_model(hw_contact *c, const hw_params *p, char *err);
+void hw_contact_free(hw_contact *c);
+int hw_contact_patch(const hw_contact *c, double load, hw_patch *out, char *err);
+double hw_contact_pressure(const hw_contact *c, double cos_psi, const hw_patch *patch);
+void hw_contact_validity(const hw_contact *c, char *out, size_t size);
+double hw_elastic_foundation_eccentricity(const hw_contact *c, double load);
+int hw_worn_solve_field(const hw_contact *c, const double load[3], const hw_mesh *mesh, const double *depth,
+                        const double *guess, double *p, double e[3], char *err);
+
+/* ---------------------------------------------------------------- laws (laws.c) */
+enum { HW_ARCHARD, HW_LIU };
+typedef struct {
+    const char *name;
+    int kind;
+    double cs_low, cs_high, p_low, p_high;
+} hw_law;
+extern const hw_law HW_LAWS[HW_N_LAWS];   /* generated: name, kind, ranges */
+int hw_law_evaluate(int law, const double *cs, const double *p, double ra, int n, double *k, char *err);
+
+/* ---------------------------------------------------------------- kernels (kernels.c) */
+enum { HW_WEIGHT_SIMPLIFIED, HW_WEIGHT_PRESSURE, HW_WEIGHT_FRICTION };
+void hw_step_matrix(const double u[3], const double omega[3], const double g[3], double r, double y[27]);
+double hw_integrate_kernel(const hw_mesh *m, const double y[27], int shape, double p_max, double cos_max,
+                           double s2max, double exponent, int loaded, int weighting, int relative, double friction,
+                           double h, const double *field_p, double *integrals, unsigned char *touched,
+                           double carried[3]);
+double hw_cross_shear(double m11, double m12, double m22);
+
+/* ---------------------------------------------------------------- state (mirrors hipwear.model.state) */
+typedef struct {
+    double time, load, p_max, psi_max, contact_area, rim_load;
+    int edge_loading;
+    double contact_centre[3];
+} hw_step_state;
+
+typedef struct {
+    double *integrals;          /* 6 x n: A, S, P, M11, M12, M22 */
+    unsigned char *touched;     /* n */
+    double t_cycle, edge_time, extrap_time, nominal_pressure_time, loaded_time;
+} hw_cycle_integrals;
+
+typedef struct {
+    double *wear_depth;         /* laws x n */
+    double *geometry_depth, *creep_depth;
+    double time;
+    int has_centre;
+    double centre_prev[3];
+    long long cycles_completed;
+    int has_last;
+    double *last_cs, *last_p_mean, *last_sliding, *last_pv;  /* the last cycle's maps */
+    unsigned char *last_touched;
+    hw_step_state current;
+    int warned_extrapolation, warned_outward;
+    double since_update;
+} hw_run_state;
+
+typedef struct {
+    hw_params params;
+    hw_mesh mesh;
+    hw_contact contact;
+    double cycles_per_period;
+    int geometry;               /* law index of the geometry law */
+    double pole[3];
+    int weighting, relative, nominal, rescale;
+    unsigned char *rim_band;
+} hw_setup;
+
+typedef struct {
+    double f, load[3], u[3], y[27], from_pole, rim_cut;
+    int has_rim_cut;
+    hw_patch patch;
+    double *field_p;            /* a field model's nodal pressure, else NULL */
+} hw_step_plan;
+
+typedef void (*hw_notice_fn)(void *env, const char *text);
+
+typedef struct {
+    hw_setup setup;
+    hw_cycle_integrals cycle;
+    hw_run_state run;
+    double *scratch;            /* n: field pressure */
+    double *scratch2;           /* n: per-node work */
+    hw_notice_fn notice;
+    void *notice_env;
+} hw_accumulator;
+
+/* step.c */
+int hw_validate_step(double dt, const double load[3], const double omega[3], char *err);
+int hw_plan_step(hw_accumulator *a, double dt, const double lv[3], const double wv[3], double f, hw_patch patch,
+                 hw_step_plan *plan, char *err);
+void hw_rim_rule(const hw_setup *s, hw_patch *patch, const double u[3], double f, double from_pole,
+                 double *rim_cut, int *has_rim_cut);
+double hw_integrate(hw_accumulator *a, double h, const hw_step_plan *plan, double carried[3]);
+void hw_record_step(hw_accumulator *a, const hw_step_plan *plan, double area, const double carried[3],
+                    double time_in_step, int *edge, int *extrapolated);
+
+/* cycle.c */
+int hw_close_cycle(hw_accumulator *a, char *err);
+double hw_creep_depth(double p_mean, double wear, double cycles, const hw_params *p);
+void hw_penetration(const double *wear, const double *creep, int n, double *total, double *creep_part);
+double hw_cross_shear_mean(const hw_accumulator *a);
+
+/* accumulator.c */
+int hw_accumulator_init(hw_accumulator *a, const hw_params *p, double cycles_per_period, const char *geometry_law,
+                        char *err);
+void hw_accumulator_free(hw_accumulator *a);
+int hw_accumulator_step(hw_accumulator *a, double dt, const double load[3], const double omega[3], int *closed,
+                        char *err);
+int hw_accumulator_probe(const hw_accumulator *a, const double load[3], hw_step_state *out, char *err);
+double hw_wear_depth_max(const hw_accumulator *a, int law);
+double hw_wear_volume(const hw_accumulator *a, int law);
+int hw_worn_through(const hw_accumulator *a, int law);
+int hw_references(const hw_accumulator *a, const char **keys, int max);
+int hw_law_index(const char *name);
+long long hw_step_work(const hw_accumulator *a, double dt);   /* node-steps a step of dt costs */
+
+/* output.c */
+void hw_repr(double x, char *out, size_t size);       /* Python's repr of a float */
+void hw_repr_str(const char *s, char *out, size_t size);
+int hw_write_maps(const hw_accumulator *a, const char *path, char *err);
+int hw_check_output_path(const char *path, char *err);
+
+/* state.c: the FMU state as bytes (written by hw_buf_put_*, read back only after every check) */
+typedef struct {
+    unsigned char *data;
+    size_t size, cap, pos;
+    int failed;
+} hw_buf;
+void hw_buf_put(hw_buf *b, const void *src, size_t n);
+void hw_buf_put_i64(hw_buf *b, long long v);
+void hw_buf_put_f64(hw_buf *b, double v);
+int hw_buf_get(hw_buf *b, void *dst, size_t n);
+int hw_buf_get_i64(hw_buf *b, long long *v);
+int hw_buf_get_f64(hw_buf *b, double *v);
+size_t hw_accumulator_state_size(int nodes);
+void hw_accumulator_save(const hw_accumulator *a, hw_buf *b);
+int hw_accumulator_check_saved(hw_buf *b, int nodes, char *err);   /* reads and checks, changes nothing */
+void hw_accumulator_load(hw_accumulator *a, hw_buf *b);           /* after a successful check */
+
+#endif
