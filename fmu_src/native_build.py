@@ -70,6 +70,7 @@ def _tables(extra: tuple[Path, ...] = ()) -> list:
 def generated_header(guid: str, model_name: str = "HipWear") -> str:
     from hipwear.fmi.variables import all_variables
     from hipwear.model import limits
+    from hipwear.model.cross_shear import ROUNDING_FLOOR
     from hipwear.model.laws import BUILTIN_LAWS
     from hipwear.model.parameters import BOOLEAN_PARAMETERS, RANGES, STRING_PARAMETERS, names
     from hipwear.version import __version__
@@ -82,6 +83,7 @@ def generated_header(guid: str, model_name: str = "HipWear") -> str:
              f"#define HW_CYCLE_END_TOLERANCE {_c_double(limits.CYCLE_END_TOLERANCE)}",
              f"#define HW_MAX_STEP_NODE_STEPS {_c_double(limits.MAX_STEP_NODE_STEPS)}",
              f"#define HW_FIELD_SOLVE_ITERATIONS {limits.FIELD_SOLVE_ITERATIONS}",
+             f"#define HW_CS_ROUNDING_FLOOR {_c_double(ROUNDING_FLOOR)}",
              f"#define HW_N_LAWS {len(BUILTIN_LAWS)}",
              f"#define HW_MIN_MESH_RESOLUTION {_c_double(RANGES['mesh_resolution'].low)}",
              f"#define HW_MAX_COVERAGE {_c_double(RANGES['cup_coverage'].high)}",

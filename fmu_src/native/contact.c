@@ -178,22 +178,23 @@ static double loglog(const hw_contact *c, double x, const double *ln_y) {
     return exp(ln_y[k] + slope * (lx - xs[k]));
 }
 
-/* elastic_foundation: the root of 2 e^3 - (3 cl + 6 G) e^2 + cl^3 = 0 above cl + 2G, by Brent's method
- * with scipy.optimize.brentq's tolerances (xtol 1e-16, rtol 4 eps) and its sequence of steps */
-static double ef_cubic(double x, double cl, double g) {
-    return 2.0 * pow(x, 3.0) - (3.0 * cl + 6.0 * g) * pow(x, 2.0) + pow(cl, 3.0);
+/* ElasticFoundation.compression: delta = e - cl, the root of 2 d^3 + (3 cl - 6 G) d^2 - 12 G cl d -
+ * 6 G cl^2 = 0 in [2 G, cl / 2 + 3 G], by Brent's method with scipy.optimize.brentq's tolerances
+ * (xtol 1e-300, rtol 4 eps) and steps */
+static double ef_cubic(double d, double cl, double g) {
+    return 2.0 * pow(d, 3.0) + (3.0 * cl - 6.0 * g) * pow(d, 2.0) - 12.0 * g * cl * d - 6.0 * g * pow(cl, 2.0);
 }
 
-double hw_elastic_foundation_eccentricity(const hw_contact *c, double load) {
+double hw_elastic_foundation_compression(const hw_contact *c, double load) {
     double cl = c->clearance;
     double g = load * c->thickness / (2.0 * HW_PI * pow(c->cup_radius, 2.0) * c->modulus);
-    double lo = cl + 2.0 * g, hi = 1.5 * cl + 3.0 * g;
+    double lo = 2.0 * g, hi = 0.5 * cl + 3.0 * g;
     if (ef_cubic(lo, cl, g) >= 0.0) return lo;
-    const double xtol = 1e-16, rtol = 4 * 2.220446049250313e-16;
+    const double xtol = 1e-300, rtol = 4 * 2.220446049250313e-16;
     double xpre = lo, xcur = hi, xblk = 0.0, fblk = 0.0, spre = 0.0, scur = 0.0;
     double fpre = ef_cubic(xpre, cl, g), fcur = ef_cubic(xcur, cl, g);
     if (fcur == 0.0) return xcur;
-    for (int i = 0; i < 200; i++) {
+    for (int i = 0; i < 400; i++) {
         if (fpre != 0.0 && fcur != 0.0 && (signbit(fpre) != signbit(fcur))) {
             xblk = xpre;
             fblk = fpre;
@@ -272,10 +273,9 @@ int hw_contact_patch(const hw_contact *c, double load, hw_patch *out, char *err)
         return 0;
     }
     /* elastic foundation (and the worn model's unworn patch) */
-    double e = hw_elastic_foundation_eccentricity(c, load);
-    out->p_max = c->modulus * (e - c->clearance) / c->thickness;
-    double m = c->clearance / e;
-    out->psi_max = acos(m < 1.0 ? m : 1.0);
+    double d = hw_elastic_foundation_compression(c, load), e = c->clearance + d;
+    out->p_max = c->modulus * d / c->thickness;
+    out->psi_max = 2.0 * asin(sqrt(d / (2.0 * e)));   /* cos psi_max = cl / e, without 1 - cl / e */
     out->exponent = equilibrium_exponent(load, out->p_max, out->psi_max, c->cup_radius);
     out->eccentricity = e;
     return 0;
@@ -408,7 +408,7 @@ int hw_worn_solve_field(const hw_contact *c, const double load[3], const hw_mesh
     if (guess) {
         memcpy(e, guess, sizeof(double) * 3);
     } else {
-        double ecc = hw_elastic_foundation_eccentricity(c, f);
+        double ecc = c->clearance + hw_elastic_foundation_compression(c, f);
         for (int k = 0; k < 3; k++) e[k] = ecc * (load[k] / f);
     }
     int converged = 0;

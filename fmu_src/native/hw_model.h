@@ -71,7 +71,7 @@ void hw_contact_free(hw_contact *c);
 int hw_contact_patch(const hw_contact *c, double load, hw_patch *out, char *err);
 double hw_contact_pressure(const hw_contact *c, double cos_psi, const hw_patch *patch);
 void hw_contact_validity(const hw_contact *c, char *out, size_t size);
-double hw_elastic_foundation_eccentricity(const hw_contact *c, double load);
+double hw_elastic_foundation_compression(const hw_contact *c, double load);
 int hw_worn_solve_field(const hw_contact *c, const double load[3], const hw_mesh *mesh, const double *depth,
                         const double *guess, double *p, double e[3], char *err);
 

@@ -47,8 +47,8 @@ double hw_integrate_kernel(const hw_mesh *m, const double y[27], int shape, doub
             }
         }
         if (!inside && !relative) continue;
-        double v1 = 0.0, v2 = 0.0;
-        for (int k = 0; k < 9; k++) {
+        double v1 = b[3] * y[3 * 3 + 1], v2 = b[3] * y[3 * 3 + 2];
+        for (int k = 4; k < 9; k++) {   /* hipwear.model.kernels.step_columns' order */
             v1 += b[k] * y[k * 3 + 1];
             v2 += b[k] * y[k * 3 + 2];
         }
@@ -89,5 +89,6 @@ double hw_cross_shear(double m11, double m12, double m22) {
     double lmin = half_tr - rad, lmax = half_tr + rad, tr = lmin + lmax;
     if (!(tr > 0.0)) return 0.0;
     double cs = lmin / tr;
-    return cs < 0.0 ? 0.0 : (cs > 0.5 ? 0.5 : cs);
+    cs = cs < 0.0 ? 0.0 : (cs > 0.5 ? 0.5 : cs);
+    return cs < HW_CS_ROUNDING_FLOOR ? 0.0 : cs;   /* one sliding direction: rounding, set to 0 */
 }

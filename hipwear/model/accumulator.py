@@ -56,7 +56,7 @@ from .longterm import penetration
 from .mesh import CupMesh
 from .parameters import Parameters
 from .state import STATE_CLASSES, CycleIntegrals, CycleResult, RunState, Setup, StepRates, StepState, check_like
-from .step import integrate, plan_step, record_step, rim_rule, validate_step
+from .step import dot3, integrate, node_cosines, norm3, plan_step, record_step, rim_rule, validate_step
 
 __all__ = ["WearAccumulator", "CycleResult", "StepState", "STATE_CLASSES", "MAX_CYCLES", "MAX_LOAD", "MAX_OMEGA"]
 
@@ -143,7 +143,7 @@ class WearAccumulator:
         changed) where the contact model is undefined for the load."""
         dt, lv, wv = validate_step(dt, load, omega)
         setup, cycle, run = self.setup, self.cycle_integrals, self.run_state
-        f = float(np.linalg.norm(lv))
+        f = norm3(lv)
         # may raise before any state changes; a field model solves its own pressure in plan_step
         patch = NO_CONTACT if setup.field else setup.contact.patch(f)
         plan = plan_step(setup, run, dt, lv, wv, f, patch)
@@ -182,13 +182,13 @@ class WearAccumulator:
     def probe(self, load: Sequence[float]) -> StepState:
         """Contact state for a load vector [N], without advancing or changing anything."""
         lv = np.asarray(load, dtype=float)
-        f = float(np.linalg.norm(lv))
+        f = norm3(lv)
         if not math.isfinite(f) or f <= 0.0:
             return StepState(self.time)
         patch = self.contact.patch(f)
         u = lv / f
-        p = self.contact.pressure(self.mesh.normal @ u, patch)
-        angle = math.acos(max(-1.0, min(1.0, float(u @ self.pole))))
+        p = self.contact.pressure(node_cosines(self.mesh.normal, u), patch)
+        angle = math.acos(max(-1.0, min(1.0, dot3(u, self.pole))))
         return StepState(self.time, f, patch.p_max, patch.psi_max, float(self.mesh.area[p > 0].sum()),
                          bool(angle + patch.psi_max > self.mesh.coverage), 0.0, self.mesh.radius * u)
 
@@ -196,16 +196,16 @@ class WearAccumulator:
         """Nodal contact pressure [Pa] for a load vector [N], the rim rule of `rim_pressure` applied,
         without advancing or changing anything."""
         lv = np.asarray(load, dtype=float)
-        f = float(np.linalg.norm(lv))
+        f = norm3(lv)
         if not math.isfinite(f) or f <= 0.0:
             return np.zeros(self.mesh.size)
         if self.field:
             p, _ = self.contact.solve_field(lv, self.mesh, self.geometry_depth, guess=self.run_state.centre_prev)
             return p
         u = lv / f
-        from_pole = math.acos(max(-1.0, min(1.0, float(u @ self.pole))))
+        from_pole = math.acos(max(-1.0, min(1.0, dot3(u, self.pole))))
         patch, _ = rim_rule(self.setup, self.contact.patch(f), u, f, from_pole)
-        return self.contact.pressure(self.mesh.normal @ u, patch)
+        return self.contact.pressure(node_cosines(self.mesh.normal, u), patch)
 
     # ------------------------------------------------------------------ outputs
     def penetration(self) -> tuple[float, float]:

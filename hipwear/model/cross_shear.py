@@ -27,13 +27,22 @@ def principal_values(m11: NDArray, m12: NDArray, m22: NDArray) -> tuple[NDArray,
     return half_tr - rad, half_tr + rad, angle
 
 
+#: CS below this is rounding: lambda_min of a tensor of one sliding direction (a node touched at one
+#: step, or sliding one way) is 0 up to a few ulp of trace(M), with a sign and size that depend on
+#: the order of the sums. It is set to 0 exactly, so that ln(CS) never takes the log of noise and
+#: every implementation (numpy, numba, the FMU's native runtime) gives the same CS there.
+ROUNDING_FLOOR = 64 * float(np.finfo(float).eps)
+
+
 def cross_shear(m11: NDArray, m12: NDArray, m22: NDArray) -> NDArray[np.float64]:
-    """CS = lambda_min / trace(M) per node; 0 where M vanishes (no sliding)."""
+    """CS = lambda_min / trace(M) per node; 0 where M vanishes (no sliding) or where CS is below
+    ROUNDING_FLOOR (one sliding direction)."""
     lmin, lmax, _ = principal_values(m11, m12, m22)
     tr = lmin + lmax
     out = np.zeros_like(tr)
     ok = tr > 0.0
     out[ok] = np.clip(lmin[ok] / tr[ok], 0.0, 0.5)
+    out[out < ROUNDING_FLOOR] = 0.0
     return out
 
 

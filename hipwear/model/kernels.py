@@ -21,6 +21,22 @@ SHAPE_POWER, SHAPE_LINEAR = 0, 1
 WEIGHT_SIMPLIFIED, WEIGHT_PRESSURE, WEIGHT_FRICTION = 0, 1, 2
 
 
+def step_columns(basis: NDArray, y: NDArray) -> NDArray:
+    """(N, 3) [cos psi, v . t1, v . t2] = basis (N, 9) @ Y (9, 3), summed term by term in index order:
+    the compiled kernels' order (numba here, the FMU's native runtime in C), so that every
+    implementation rounds alike. A BLAS product may reorder or fuse the sums, and the cross-shear of
+    a node that slid one way only is the rounding noise of its tensor M: ln(CS) would differ."""
+    b = basis
+    out = np.empty((b.shape[0], 3))
+    out[:, 0] = b[:, 0] * y[0, 0] + b[:, 1] * y[1, 0] + b[:, 2] * y[2, 0]
+    for j in (1, 2):
+        col = b[:, 3] * y[3, j]
+        for k in range(4, 9):
+            col += b[:, k] * y[k, j]
+        out[:, j] = col
+    return out
+
+
 def numpy_rates(cols: NDArray, pressure: NDArray, weighting: int, relative: bool,
                 friction: float) -> tuple[NDArray, NDArray]:
     """Integrand rates (6, N) [A', S', P', M11', M12', M22'] and the contact mask, from
@@ -62,9 +78,9 @@ def _numba_integrate_py(basis, y, shape, p_max, cos_max, s2max, exponent, loaded
         inside = loaded and c > cos_max
         if not inside and not relative:
             continue
-        v1 = 0.0
-        v2 = 0.0
-        for k in range(9):
+        v1 = basis[i, 3] * y[3, 1]
+        v2 = basis[i, 3] * y[3, 2]
+        for k in range(4, 9):   # the order of step_columns
             v1 += basis[i, k] * y[k, 1]
             v2 += basis[i, k] * y[k, 2]
         p = 0.0

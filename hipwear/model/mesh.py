@@ -18,6 +18,15 @@ from numpy.typing import NDArray
 from .frames import cup_frame
 
 
+def _rotate(local: NDArray, frame: NDArray) -> NDArray:
+    """local @ frame.T, each component summed in index order (as fmu_src/native/mesh.c: a BLAS
+    product may reorder or fuse the sums, and the native runtime's mesh must be the same)."""
+    out = np.empty_like(local)
+    for r in range(3):
+        out[:, r] = local[:, 0] * frame[r, 0] + local[:, 1] * frame[r, 1] + local[:, 2] * frame[r, 2]
+    return out
+
+
 @dataclass(frozen=True)
 class CupMesh:
     """Nodes on the cup's bearing surface, global frame (SI units).
@@ -83,7 +92,7 @@ class CupMesh:
         t1_loc = np.column_stack([ct * cp, ct * sp, -st])
         t2_loc = np.column_stack([-sp, cp, np.zeros_like(sp)])
         frame = cup_frame(anteversion, inclination, side)
-        normal, t1, t2 = (np.ascontiguousarray(a @ frame.T) for a in (n_loc, t1_loc, t2_loc))
+        normal, t1, t2 = (_rotate(a, frame) for a in (n_loc, t1_loc, t2_loc))
         basis = np.ascontiguousarray(np.hstack([normal, t1, t2]))
         return cls(radius, coverage, normal, t1, t2, area, theta, phi, frame, basis)
 

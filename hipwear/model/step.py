@@ -13,10 +13,25 @@ from numpy.typing import NDArray
 
 from ..errors import ParameterError
 from .contact import Patch
-from .kernels import numpy_rates
+from .kernels import numpy_rates, step_columns
 from .kinematics import step_matrix
 from .limits import MAX_LOAD, MAX_OMEGA
 from .state import CycleIntegrals, RunState, Setup, StepPlan, StepRates, StepState
+
+
+def norm3(v) -> float:
+    """|v| of a 3-vector, summed in index order (as the native runtime)."""
+    return math.sqrt(float(v[0]) * float(v[0]) + float(v[1]) * float(v[1]) + float(v[2]) * float(v[2]))
+
+
+def dot3(a, b) -> float:
+    """a . b of two 3-vectors, summed in index order (as the native runtime)."""
+    return float(a[0]) * float(b[0]) + float(a[1]) * float(b[1]) + float(a[2]) * float(b[2])
+
+
+def node_cosines(normal: NDArray, u) -> NDArray:
+    """normal @ u per node, summed in index order (as the native runtime)."""
+    return normal[:, 0] * float(u[0]) + normal[:, 1] * float(u[1]) + normal[:, 2] * float(u[2])
 
 
 def cross(a: NDArray, b: NDArray) -> NDArray:
@@ -75,7 +90,7 @@ def plan_step(setup: Setup, run: RunState, dt: float, lv: NDArray, wv: NDArray, 
     y = step_matrix(u, wv, g, mesh.radius)
     rim_cut, from_pole = None, 0.0
     if f > 0.0 and field_p is None:
-        from_pole = math.acos(max(-1.0, min(1.0, float(u @ setup.pole))))
+        from_pole = math.acos(max(-1.0, min(1.0, dot3(u, setup.pole))))
         patch, rim_cut = rim_rule(setup, patch, u, f, from_pole)
     return StepPlan(f, lv, u, patch, y, field_p, from_pole, rim_cut)
 
@@ -91,8 +106,9 @@ def rim_rule(setup: Setup, patch: Patch, u: NDArray, f: float, from_pole: float)
         return patch, None
     if from_pole + patch.psi_max <= mesh.coverage or from_pole > mesh.coverage:
         return patch, None
-    p = setup.contact.pressure(mesh.normal @ u, patch)
-    carried = float(((p * mesh.area) @ mesh.normal) @ u)
+    p = setup.contact.pressure(node_cosines(mesh.normal, u), patch)
+    pa = p * mesh.area     # the resultant summed node by node (numpy.cumsum: in order), as the native runtime
+    carried = dot3([float(np.cumsum(pa * mesh.normal[:, k])[-1]) for k in range(3)], u)
     if carried <= 0.0:
         return patch, None
     return replace(patch, p_max=patch.p_max * f / carried), f - carried
@@ -110,7 +126,7 @@ def integrate(setup: Setup, cycle: CycleIntegrals, h: float, plan: StepPlan, rat
                                   cycle.touched, rates.carried)
         return
     if rates.rates is None:
-        cols = mesh.basis @ plan.y
+        cols = step_columns(mesh.basis, plan.y)
         if plan.field_p is not None:
             p = plan.field_p
         else:
@@ -133,9 +149,11 @@ def _field_contact(setup: Setup, run: RunState, plan: StepPlan) -> tuple[Patch, 
     touching = p > 0.0
     e = run.centre_prev
     assert e is not None  # set by plan_step for every loaded step of a field model
-    axis = e / np.linalg.norm(e)
-    psi = float(np.arccos(np.clip(mesh.normal[touching] @ axis, -1.0, 1.0)).max()) if touching.any() else 0.0
-    patch = Patch(plan.f, float(p.max()), psi, float("nan"), float(np.linalg.norm(e)))
+    ne = norm3(e)
+    axis = e / ne
+    psi = float(np.arccos(np.clip(node_cosines(mesh.normal[touching], axis), -1.0, 1.0)).max()) if touching.any() \
+        else 0.0
+    patch = Patch(plan.f, float(p.max()), psi, float("nan"), ne)
     band = touching & setup.rim_band
     edge = bool(band.any())
     rim = float(np.linalg.norm((p[band] * mesh.area[band]) @ mesh.normal[band])) if edge else 0.0

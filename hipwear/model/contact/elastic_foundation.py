@@ -16,7 +16,8 @@ i.e. p_max = K (e - cl) / t_c, cos psi_max = cl / e, and p = p_max (cos psi - co
     |L| = 2 pi r_c^2 (K / t_c) [ e (1 - m^3) / 3 - cl (1 - m^2) / 2 ],   m = cl / e,
 
 is a cubic in e, 2 e^3 - (3 cl + 6 G) e^2 + cl^3 = 0 with G = |L| t_c / (2 pi r_c^2 K), whose
-root above cl + 2G is unique and lies below 1.5 cl + 3 G. Neglected: lateral coupling of the
+root above cl + 2G is unique and lies below 1.5 cl + 3 G. It is solved for delta = e - cl (the
+same cubic, shifted), since at small loads delta is a tiny difference of e and cl. Neglected: lateral coupling of the
 columns, the head's elasticity, friction, and the second-order term of the compression.
 """
 from __future__ import annotations
@@ -43,26 +44,34 @@ class ElasticFoundation(ContactModel):
         self.clearance = params.radial_clearance
         self.thickness = params.cup_thickness
 
-    def eccentricity(self, load: float) -> float:
-        """Head-centre eccentricity e [m] that carries `load` [N]."""
+    def compression(self, load: float) -> float:
+        """delta = e - cl [m], the peak compression that carries `load` [N]: the root of
+        2 d^3 + (3 cl - 6 G) d^2 - 12 G cl d - 6 G cl^2 = 0 (the equilibrium cubic in e, written for
+        d = e - cl so that small loads lose nothing to the difference e - cl), which lies in
+        [2 G, cl / 2 + 3 G]; found to 4 eps relative."""
         cl = self.clearance
         g = load * self.thickness / (2.0 * math.pi * self.cup_radius**2 * self.modulus)
 
-        def f(x: float) -> float:
-            return 2.0 * x**3 - (3.0 * cl + 6.0 * g) * x**2 + cl**3
+        def f(d: float) -> float:
+            return 2.0 * d**3 + (3.0 * cl - 6.0 * g) * d**2 - 12.0 * g * cl * d - 6.0 * g * cl**2
 
-        lo, hi = cl + 2.0 * g, 1.5 * cl + 3.0 * g
-        if f(lo) >= 0.0:  # load so small that rounding puts the root at the bracket's end
+        lo, hi = 2.0 * g, 0.5 * cl + 3.0 * g
+        if f(lo) >= 0.0:  # rounding puts the root at the bracket's end
             return lo
         from scipy.optimize import brentq
-        return brentq(f, lo, hi, xtol=1e-16, rtol=4 * np.finfo(float).eps, maxiter=200)
+        return brentq(f, lo, hi, xtol=1e-300, rtol=4 * np.finfo(float).eps, maxiter=400)
+
+    def eccentricity(self, load: float) -> float:
+        """Head-centre eccentricity e = cl + delta [m] that carries `load` [N]."""
+        return self.clearance + self.compression(load)
 
     def patch(self, load: float) -> Patch:
         if load <= 0.0:
             return NO_CONTACT
-        e = self.eccentricity(load)
-        p_max = self.modulus * (e - self.clearance) / self.thickness
-        psi_max = math.acos(min(1.0, self.clearance / e))
+        d = self.compression(load)
+        e = self.clearance + d
+        p_max = self.modulus * d / self.thickness
+        psi_max = 2.0 * math.asin(math.sqrt(d / (2.0 * e)))   # cos psi_max = cl / e, without 1 - cl/e
         c = equilibrium_exponent(load, p_max, psi_max, self.cup_radius)
         return Patch(load, p_max, psi_max, c, e)
 

@@ -92,9 +92,10 @@ class FittedTable(ContactModel):
                                    "p_max and psi_max > 0")
         self.table = tab
         self.load = load[keep]
-        self._ln_load = np.log(self.load)
-        self._ln_p = np.log(p_max[keep])
-        self._ln_psi = np.log(psi[keep])
+        # math.log, element by element: the C library's logarithm, as the native runtime takes it
+        self._ln_load = np.array([math.log(x) for x in self.load])
+        self._ln_p = np.array([math.log(x) for x in p_max[keep]])
+        self._ln_psi = np.array([math.log(x) for x in psi[keep]])
         self.c_table = np.asarray(tab.c, dtype=float)[keep] if tab.c is not None else None
         self.references = tuple(collect(FittedTable.references, tab.references))
 
