@@ -68,7 +68,7 @@ def test_one_pass_gives_all_laws_consistent_with_single_law_runs(iso):
 
 def test_cross_shear_clamp_applies_where_factors_are_evaluated(iso):
     a = hw.simulate(iso, hw.Parameters(cross_shear_min=0.06))
-    b = hw.simulate(iso, hw.Parameters(cross_shear_min=0.0))
+    b = hw.simulate(iso, hw.Parameters(cross_shear_min=1e-3))
     assert a.wear_volume("archard_constant") == pytest.approx(b.wear_volume("archard_constant"), rel=1e-14)
     low = a.cycle.touched & (a.cycle.cross_shear < 0.06)
     assert low.any()

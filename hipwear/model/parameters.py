@@ -95,7 +95,9 @@ class Parameters:
                    "the whole load along its direction) or 'drop' (the pressure beyond the rim is lost)", RIM_PRESSURES)
     friction_coefficient: float = _param(0.065, "friction coefficient f used by the 'friction' weighting [-]",
                                          Range(0.0, 1.0))
-    cross_shear_min: float = _param(0.06, "lower clamp of CS where a wear factor is evaluated [-]", Range(0.0, 0.5))
+    # at least 1e-3: the cross-shear laws' data start at CS = 0.0071 (Kang 2008), and below 1e-3 ln(CS) of a
+    # node that slid nearly one way is the logarithm of the rounding of its tensor M, not of its motion
+    cross_shear_min: float = _param(0.06, "lower clamp of CS where a wear factor is evaluated [-]", Range(1e-3, 0.5))
     cycle_period: float = _param(1.0, "period T of one cycle [s]: wear is booked each time the inputs have run this "
                                       "long (set it to the activity's period)",
                                  Range(0.0, 100.0, low_open=True, unit="s"))

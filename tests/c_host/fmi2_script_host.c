@@ -1,6 +1,6 @@
 /*
  * A minimal FMI 2.0 co-simulation host in C for hipwear's tests: it loads an FMU's binary with
- * dlopen and runs a script of FMI calls read from standard input, one per line, printing each
+ * dlopen (LoadLibrary on Windows: cross-compiled with mingw-w64, it runs the win64 DLL under Wine) and runs a script of FMI calls read from standard input, one per line, printing each
  * call's status ("= <status>") and every log message ("LOG <status> <message>"), so that a test
  * can check what a C tool chain sees, in a process with no Python of its own.
  *
@@ -14,7 +14,11 @@
  *   instantiate_null_callbacks GUID URI   call_stale   # comments
  */
 #define _GNU_SOURCE
+#ifdef _WIN32
+#include <windows.h>
+#else
 #include <dlfcn.h>
+#endif
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -44,17 +48,28 @@ static void logger(void *env, const char *name, fmi2Status status, const char *c
     printf("LOG %d %s\n", status, buf);
 }
 
+#ifdef _WIN32
+static HMODULE lib;
+static void *fn(const char *name) {
+    void *p = (void *)GetProcAddress(lib, name);
+#else
 static void *lib;
 static void *fn(const char *name) {
     void *p = dlsym(lib, name);
+#endif
     if (!p) { printf("MISSING %s\n", name); exit(3); }
     return p;
 }
 
 int main(int argc, char **argv) {
     if (argc < 2) { fprintf(stderr, "usage: %s BINARY.so < script\n", argv[0]); return 2; }
+#ifdef _WIN32
+    lib = LoadLibraryA(argv[1]);
+    if (!lib) { printf("DLOPEN error %lu\n", (unsigned long)GetLastError()); return 3; }
+#else
     lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
     if (!lib) { printf("DLOPEN %s\n", dlerror()); return 3; }
+#endif
     fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
     fmi2Component c = NULL, stale = NULL;
     fmi2FMUstate states[64] = {0};
