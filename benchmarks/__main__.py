@@ -130,96 +130,136 @@ def bench_scaling(rows, short):
 
 
 def bench_fmu(rows, short):
-    """HipWear.fmu against the direct library call, the same run, three ways under fmpy: the raw FMI
-    calls of fmpy's ctypes bindings (the FMU's own overhead), fmpy's FMU2Slave methods (plus fmpy's
-    per-call wrappers), and fmpy.simulate_fmu (plus input interpolation and recording)."""
-    from ctypes import c_double, c_uint
+    """HipWear.fmu's two runtimes against the library, the same cycles, measured interleaved: the
+    raw FMI calls of fmpy's ctypes bindings (the FMU's own cost), fmpy's FMU2Slave methods (plus
+    fmpy's per-call wrappers) and fmpy.simulate_fmu (plus input interpolation and recording), beside
+    hipwear.simulate (numpy for runs this short), the numba kernel's accumulator and the direct
+    accumulator call."""
     from fmpy import extract, read_model_description
-    from fmpy.fmi2 import FMU2Slave
     from hipwear.fmi.cosim import run_fmu
     from hipwear.fmu_src.build import build_fmu
+    from hipwear.model.kernels import load_numba_integrate
     act = hw.load_activity("iso14242-1")
     t, loads, omegas = act.samples()
     cycles = 1 if short else 3
     with tempfile.TemporaryDirectory() as tmp:
-        fmu = build_fmu(Path(tmp) / "HipWear.fmu")
-        md = read_model_description(str(fmu))
-        unz = extract(str(fmu))
-        vr = {v.name: v.valueReference for v in md.modelVariables}
+        fmus = {"native": build_fmu(Path(tmp) / "native" / "HipWear.fmu", runtime="auto"),
+                "python": build_fmu(Path(tmp) / "python" / "HipWear.fmu", runtime="python")}
+        mds = {k: read_model_description(str(f)) for k, f in fmus.items()}
+        if mds["native"].coSimulation.needsExecutionTool:
+            del fmus["native"]   # no C compiler: only the Python runtime exists here
+        unz = {k: extract(str(f)) for k, f in fmus.items()}
+        vr = {v.name: v.valueReference for v in mds["python"].modelVariables}
         ins = [vr[n] for n in ("load_x", "load_y", "load_z", "omega_x", "omega_y", "omega_z")]
         outs = [vr["wear_volume"], vr["wear_depth_max"], vr["contact_pressure_max"]]
         for deg in ((2.0,) if short else (1.0, 0.8)):
             prm = hw.Parameters(mesh_resolution=math.radians(deg))
             mesh = hw.CupMesh.for_parameters(prm)
 
-            def make_fmu(prm=prm):
-                f = FMU2Slave(guid=md.guid, unzipDirectory=unz, modelIdentifier="HipWear", instanceName="bench")
-                f.instantiate()
-                f.setupExperiment(startTime=0.0)
-                f.enterInitializationMode()
-                f.setReal([vr["mesh_resolution"]], [prm.mesh_resolution])
-                f.exitInitializationMode()
-                return f
+            def make_fmu(kind, prm=prm):
+                return _make_fmu(mds[kind], unz[kind], vr, prm)
 
             def slave_loop(f):
-                time_ = 0.0
-                for _ in range(cycles):
-                    for k in range(len(t)):
-                        f.setReal(ins, [*loads[k], *omegas[k]])
-                        f.doStep(currentCommunicationPoint=time_, communicationStepSize=0.01)
-                        f.getReal(outs)
-                        time_ += 0.01
-                return f.getReal([vr["wear_volume"]])[0]
+                return _slave_loop(f, ins, outs, vr["wear_volume"], loads, omegas, cycles)
 
             def raw_loop(f):
-                vin, vout, buf = (c_uint * 6)(*ins), (c_uint * 3)(*outs), (c_double * 3)()
-                rows_ = [(c_double * 6)(*loads[k], *omegas[k]) for k in range(len(t))]
-                time_ = 0.0
-                for _ in range(cycles):
-                    for k in range(len(t)):
-                        f.fmi2SetReal(f.component, vin, 6, rows_[k])
-                        f.fmi2DoStep(f.component, time_, 0.01, 1)
-                        f.fmi2GetReal(f.component, vout, 3, buf)
-                        time_ += 0.01
-                return f.getReal([vr["wear_volume"]])[0]
+                return _raw_loop(f, ins, outs, vr["wear_volume"], loads, omegas, cycles)
 
-            def direct_loop(prm=prm, mesh=mesh):
-                acc = hw.WearAccumulator(prm, mesh=mesh)
+            def direct_loop(backend, prm=prm, mesh=mesh):
+                acc = hw.WearAccumulator(prm, mesh=mesh, backend=backend)
                 t0 = time.perf_counter()
                 for _ in range(cycles):
                     for k in range(len(t)):
                         acc.step(0.01, loads[k], omegas[k])
                 return time.perf_counter() - t0, acc.wear_volume("liu_cross_shear")
 
-            res = {"raw": [], "slave": [], "direct": [], "simulate": [], "batch": []}
+            numba = load_numba_integrate() is not None
+            if numba:
+                direct_loop("numba")   # compile (or load the cache) before timing
+            res: dict[str, list[float]] = {}
+            v_fmu: dict[str, float] = {}
             for _ in range(2 if short else 5):  # interleaved: all see the same machine state
-                for name, loop in (("raw", raw_loop), ("slave", slave_loop)):
-                    f = make_fmu()
+                for kind in fmus:
+                    for name, loop in (("raw", raw_loop), ("slave", slave_loop)):
+                        f = make_fmu(kind)
+                        t0 = time.perf_counter()
+                        v_fmu[kind] = loop(f)
+                        res.setdefault(f"{kind} {name}", []).append(time.perf_counter() - t0)
+                        f.terminate()
+                        f.freeInstance()
                     t0 = time.perf_counter()
-                    v_fmu = loop(f)
-                    res[name].append(time.perf_counter() - t0)
-                    f.terminate()
-                    f.freeInstance()
-                dt_direct, v_direct = direct_loop()
-                res["direct"].append(dt_direct)
-                t0 = time.perf_counter()
-                run_fmu(fmu, act, prm, cycles=cycles, outputs=["wear_volume"])
-                res["simulate"].append(time.perf_counter() - t0)
+                    run_fmu(fmus[kind], act, prm, cycles=cycles, outputs=["wear_volume"])
+                    res.setdefault(f"{kind} simulate_fmu", []).append(time.perf_counter() - t0)
+                dt_direct, v_direct = direct_loop("numpy")
+                res.setdefault("direct", []).append(dt_direct)
+                if numba:
+                    res.setdefault("numba", []).append(direct_loop("numba")[0])
                 t0 = time.perf_counter()
                 hw.simulate(act, prm, cycles_simulated=cycles)
-                res["batch"].append(time.perf_counter() - t0)
-            m = {k: min(v) for k, v in res.items()}
+                res.setdefault("batch", []).append(time.perf_counter() - t0)
             label = f"{deg:g} deg mesh ({mesh.size} nodes), {cycles} cycle(s) of 100 steps"
-            rows.append((f"HipWear.fmu, raw FMI calls through fmpy's bindings vs direct accumulator, {label}",
-                         f"{m['raw'] * 1e3:.1f} ms vs {m['direct'] * 1e3:.1f} ms",
-                         f"ratio {m['raw'] / m['direct']:.3f}",
-                         f"same V: {abs(v_fmu / v_direct - 1):.1e}", "<= 1.10"))
-            rows.append((f"HipWear.fmu, fmpy FMU2Slave methods vs direct accumulator, {label}",
-                         f"{m['slave'] * 1e3:.1f} ms vs {m['direct'] * 1e3:.1f} ms",
-                         f"ratio {m['slave'] / m['direct']:.3f}", "", "<= 1.10"))
-            rows.append((f"HipWear.fmu, fmpy.simulate_fmu vs hipwear.simulate (both with setup), {label}",
-                         f"{m['simulate'] * 1e3:.1f} ms vs {m['batch'] * 1e3:.1f} ms",
-                         f"ratio {m['simulate'] / m['batch']:.3f}", "", "<= 1.10"))
+            _fmu_rows(rows, {k: min(v) for k, v in res.items()}, v_fmu, v_direct, label)
+
+
+def _make_fmu(md, unzipdir, vr, prm):
+    from fmpy.fmi2 import FMU2Slave
+    f = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier="HipWear", instanceName="bench")
+    f.instantiate()
+    f.setupExperiment(startTime=0.0)
+    f.enterInitializationMode()
+    f.setReal([vr["mesh_resolution"]], [prm.mesh_resolution])
+    f.exitInitializationMode()
+    return f
+
+
+def _slave_loop(f, ins, outs, volume, loads, omegas, cycles) -> float:
+    """fmpy's FMU2Slave methods, a step at a time."""
+    time_ = 0.0
+    for _ in range(cycles):
+        for k in range(len(loads)):
+            f.setReal(ins, [*loads[k], *omegas[k]])
+            f.doStep(currentCommunicationPoint=time_, communicationStepSize=0.01)
+            f.getReal(outs)
+            time_ += 0.01
+    return f.getReal([volume])[0]
+
+
+def _raw_loop(f, ins, outs, volume, loads, omegas, cycles) -> float:
+    """The raw FMI calls through fmpy's ctypes bindings: the FMU's own cost."""
+    from ctypes import c_double, c_uint
+    vin, vout, buf = (c_uint * 6)(*ins), (c_uint * 3)(*outs), (c_double * 3)()
+    rows_ = [(c_double * 6)(*loads[k], *omegas[k]) for k in range(len(loads))]
+    time_ = 0.0
+    for _ in range(cycles):
+        for k in range(len(loads)):
+            f.fmi2SetReal(f.component, vin, 6, rows_[k])
+            f.fmi2DoStep(f.component, time_, 0.01, 1)
+            f.fmi2GetReal(f.component, vout, 3, buf)
+            time_ += 0.01
+    return f.getReal([volume])[0]
+
+
+def _fmu_rows(rows, m: dict, v_fmu: dict, v_direct: float, label: str) -> None:
+    """The FMU benchmark's rows from the best times `m` [s] of each way."""
+    if "native raw" in m:
+        rows.append((f"HipWear.fmu native, raw FMI calls through fmpy's bindings vs hipwear.simulate, {label}",
+                     f"{m['native raw'] * 1e3:.1f} ms vs {m['batch'] * 1e3:.1f} ms",
+                     f"ratio {m['native raw'] / m['batch']:.3f}",
+                     f"same V: {abs(v_fmu['native'] / v_direct - 1):.1e}", "<= 1.0"))
+        if "numba" in m:
+            rows.append((f"HipWear.fmu native, raw FMI calls vs the numba kernel's accumulator, {label}",
+                         f"{m['native raw'] * 1e3:.1f} ms vs {m['numba'] * 1e3:.1f} ms",
+                         f"ratio {m['native raw'] / m['numba']:.3f}", "", ""))
+        rows.append((f"HipWear.fmu native, fmpy.simulate_fmu vs hipwear.simulate (both with setup), {label}",
+                     f"{m['native simulate_fmu'] * 1e3:.1f} ms vs {m['batch'] * 1e3:.1f} ms",
+                     f"ratio {m['native simulate_fmu'] / m['batch']:.3f}", "", ""))
+    rows.append((f"HipWear.fmu python runtime, raw FMI calls vs direct accumulator, {label}",
+                 f"{m['python raw'] * 1e3:.1f} ms vs {m['direct'] * 1e3:.1f} ms",
+                 f"ratio {m['python raw'] / m['direct']:.3f}",
+                 f"same V: {abs(v_fmu['python'] / v_direct - 1):.1e}", "<= 1.10"))
+    rows.append((f"HipWear.fmu python runtime, fmpy FMU2Slave methods vs direct accumulator, {label}",
+                 f"{m['python slave'] * 1e3:.1f} ms vs {m['direct'] * 1e3:.1f} ms",
+                 f"ratio {m['python slave'] / m['direct']:.3f}", "", "<= 1.10"))
 
 
 def bench_fe(rows, short):
@@ -305,20 +345,21 @@ def bench_startup(rows, short):
         host = Path(tmp) / "host"
         subprocess.run([cc, "-O1", "-o", str(host), str(Path(__file__).resolve().parent.parent / "tests" / "c_host"
                                                      / "fmi2_script_host.c"), "-ldl"], check=True)
-        fmu = build_fmu(Path(tmp) / "HipWear.fmu")
-        unz = Path(tmp) / "unz"
-        with zipfile.ZipFile(fmu) as z:
-            z.extractall(unz)
-        md = ET.parse(unz / "modelDescription.xml").getroot()
-        vr = {v.get("name"): v.get("valueReference") for v in md.find("ModelVariables")}
-        script = FMU_SCRIPT.format(guid=md.get("guid"), uri=(unz / "resources").as_uri(), load=vr["load_z"],
-                                   omega=vr["omega_y"])
-        env = {k: v for k, v in os.environ.items() if not k.startswith(("PYTHON", "VIRTUAL_ENV", "LD_PRELOAD"))}
-        ts = _process_seconds([str(host), str(unz / "binaries" / "linux64" / "HipWear.so")], repeat,
-                              input=script.encode(), env=env)
-        rows.append(("start-up: HipWear.fmu in a fresh C host process: load, instantiate, initialize, first step",
-                     f"median {np.median(ts):.2f} s (min {min(ts):.2f}, max {max(ts):.2f}) of {repeat}",
-                     "", "second use on", "<= 0.5 s"))
+        for runtime, target in (("native", "<= 0.05 s"), ("python", "<= 0.5 s")):
+            fmu = build_fmu(Path(tmp) / runtime / "HipWear.fmu", runtime=runtime)
+            unz = Path(tmp) / f"unz_{runtime}"
+            with zipfile.ZipFile(fmu) as z:
+                z.extractall(unz)
+            md = ET.parse(unz / "modelDescription.xml").getroot()
+            vr = {v.get("name"): v.get("valueReference") for v in md.find("ModelVariables")}
+            script = FMU_SCRIPT.format(guid=md.get("guid"), uri=(unz / "resources").as_uri(), load=vr["load_z"],
+                                       omega=vr["omega_y"])
+            env = {k: v for k, v in os.environ.items() if not k.startswith(("PYTHON", "VIRTUAL_ENV", "LD_PRELOAD"))}
+            ts = _process_seconds([str(host), str(unz / "binaries" / "linux64" / "HipWear.so")], repeat,
+                                  input=script.encode(), env=env)
+            rows.append((f"start-up: HipWear.fmu ({runtime} runtime) in a fresh C host process: load, instantiate, "
+                         "initialize, first step", f"median {np.median(ts):.3f} s (min {min(ts):.3f}, max "
+                         f"{max(ts):.3f}) of {repeat}", "", "second use on", target))
 
 
 def main(argv=None) -> int:
@@ -329,9 +370,18 @@ def main(argv=None) -> int:
     steps = [("cross-shear", bench_cross_shear), ("one cycle", bench_cycle), ("scaling", bench_scaling),
              ("FMU overhead", bench_fmu), ("FE calibration", bench_fe), ("long-term", bench_long_term),
              ("start-up", bench_startup)]
-    for k, (name, fn) in enumerate(steps, 1):
-        print(f"[{k}/{len(steps)}] {name} ...", file=sys.stderr, flush=True)
-        fn(rows, args.short)
+    import warnings
+    with warnings.catch_warnings(record=True) as caught:   # a run's warnings: said once, at the end
+        warnings.simplefilter("always", hw.HipwearWarning)
+        for k, (name, fn) in enumerate(steps, 1):
+            print(f"[{k}/{len(steps)}] {name} ...", file=sys.stderr, flush=True)
+            fn(rows, args.short)
+    said: dict[str, int] = {}
+    for w in caught:
+        if issubclass(w.category, hw.HipwearWarning):
+            said[str(w.message)] = said.get(str(w.message), 0) + 1
+    for text, n in said.items():
+        print(f"note ({n} run{'s' if n > 1 else ''}): {text}", file=sys.stderr)
     try:
         import numba
         nb = f"numba {numba.__version__}"
