@@ -1,7 +1,7 @@
 """Build HipWear.fmu: stage the slave and a private copy of the core, let pythonfmu package them,
 then finish modelDescription.xml (units, bounds, InitialUnknowns), record the Python that the FMU
 starts in hosts without one (resources/hipwear_python.txt) and, on Linux with a C compiler, make
-hipwear's FMI runtime (runtime/hipwear_fmi2.c) the FMU's binary in place of pythonfmu's.
+hipwear's FMI runtime (runtime/*.c) the FMU's binary in place of pythonfmu's.
 
 The slave module and the bundled core get versioned names that no other FMU uses
 (`hipwear_fmu_HipWear_v<version>`, `hipwear_fmu_core_v<version>`): pythonfmu imports the slave
@@ -90,7 +90,8 @@ def rewrite_fmu(fmu: Path, transform, replace: dict[str, bytes] | None = None) -
     tmp.replace(fmu)
 
 
-RUNTIME_SOURCE = HERE / "runtime" / "hipwear_fmi2.c"
+#: the Python runtime's binary: the bridge to Python, the FMI glue, the states (runtime/runtime.h)
+RUNTIME_SOURCES = tuple(HERE / "runtime" / n for n in ("python_bridge.c", "fmi2_glue.c", "fmi2_states.c"))
 
 
 def python_environment() -> dict[str, list[str]]:
@@ -123,7 +124,7 @@ def python_environment_text() -> bytes:
 
 
 def compile_runtime(workdir: Path, kind: str, guid: str, slave_module: str, core_module: str) -> bytes | None:
-    """hipwear's FMI runtime (runtime/hipwear_fmi2.c) compiled for this FMU, or None where there is
+    """hipwear's FMI runtime (runtime/*.c) compiled for this FMU, or None where there is
     no C compiler or not Linux (then the FMU keeps pythonfmu's binary and its limits)."""
     if not sys.platform.startswith("linux"):
         return None
@@ -134,7 +135,7 @@ def compile_runtime(workdir: Path, kind: str, guid: str, slave_module: str, core
         if not re.fullmatch(r"[{}0-9A-Za-z_.-]+", text):
             raise RuntimeError(f"unexpected characters in {text!r} for the FMU runtime")
     out = workdir / f"{kind}.so"
-    cmd = [cc, "-shared", "-fPIC", "-O2", "-fvisibility=hidden", "-o", str(out), str(RUNTIME_SOURCE),
+    cmd = [cc, "-shared", "-fPIC", "-O2", "-fvisibility=hidden", "-o", str(out), *map(str, RUNTIME_SOURCES),
            f'-DHW_GUID="{guid}"', f'-DHW_ENTRY="{core_module}.fmi.boundary"', f'-DHW_SLAVE="{slave_module}"',
            "-ldl", "-lpthread"]
     r = subprocess.run(cmd, capture_output=True, text=True)
@@ -162,7 +163,7 @@ def build_fmu(output: str | Path = "dist/HipWear.fmu", kind: str = "HipWear", ru
     """Build the FMU of `kind` ('HipWear' or 'GaitDriver') at `output` and return its path.
 
     runtime: "native" (HipWear: the wear core in C, fmu_src/native; nothing needed on the target),
-    "python" (the pythonfmu-built FMU with hipwear's FMI runtime in C, fmu_src/runtime/hipwear_fmi2.c,
+    "python" (the pythonfmu-built FMU with hipwear's FMI runtime in C, fmu_src/runtime/*.c,
     which starts the Python it was built with), or "auto": native wherever a C compiler exists and
     every built-in law has a native formula, else python. calibrations: extra calibration CSVs the
     native runtime embeds (the shipped ones always are). True/False: the old flag (python runtime,
@@ -188,7 +189,7 @@ def build_fmu(output: str | Path = "dist/HipWear.fmu", kind: str = "HipWear", ru
 
 def build_python_fmu(output: Path, kind: str = "HipWear", runtime: bool = True) -> Path:
     """The pythonfmu-built FMU: the slave and a private copy of the core; on Linux with a C compiler
-    hipwear's FMI runtime (runtime/hipwear_fmi2.c) is its binary, which finds its Python by itself,
+    hipwear's FMI runtime (runtime/*.c) is its binary, which finds its Python by itself,
     never finalises it, and answers every refusal with fmi2Error and a log line."""
     from .model_description import finish
     slave_source, units_and_bounds = KINDS[kind]

@@ -13,7 +13,7 @@ Error handling: nothing here raises. An invalid parameter (found at exit_initial
 NaN, infinite or out-of-bound input, a step longer than MAX_STEP_CYCLES cycle periods or an unknown
 name is logged with status fmi2Error (variable, value, valid range) and the step is refused;
 nothing already accumulated changes, and the instance goes on once the input is valid again.
-hipwear's FMI runtime (runtime/hipwear_fmi2.c with hipwear.fmi.boundary) turns every call that
+hipwear's FMI runtime (runtime/*.c with hipwear.fmi.boundary) turns every call that
 logged an error into an fmi2Error return and checks value references, types, what may be set when
 and the life cycle before anything reaches this class. Built without a C compiler, the FMU keeps
 pythonfmu's binary: refused steps are then fmi2Discard and other failures fmi2Fatal.

@@ -18,8 +18,8 @@ NATIVE = HERE / "native"
 #: the model's C files (mirroring hipwear/model) and the FMI 2.0 glue, in compile order
 CORE_SOURCES = ("mesh.c", "contact.c", "laws.c", "kernels.c", "step.c", "cycle.c", "accumulator.c", "output.c",
                 "state.c")
-FMI2_SOURCES = ("fmi2.c",)
-HEADERS = ("hw_model.h", "fmi2_types.h")
+FMI2_SOURCES = ("fmi2.c", "fmi2_states.c")
+HEADERS = ("hw_model.h", "fmi2_types.h", "fmi2_instance.h")
 #: contact models the C core implements (hipwear.model.contact's built-ins)
 NATIVE_CONTACT_MODELS = ("elastic_foundation", "fitted", "hertz", "worn_elastic_foundation")
 

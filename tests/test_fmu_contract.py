@@ -237,3 +237,35 @@ def test_every_declared_start_lies_within_its_bounds_as_written(fmu):
         if typ.tag == "Real":
             start = float(typ.get("start"))
             assert float(typ.get("min", "-inf")) <= start <= float(typ.get("max", "inf")), name
+
+
+@pytest.mark.parametrize("variables, message", [
+    ({"HIPWEAR_PYTHON_HOME": "/tmp"}, "has no standard library of Python"),
+    ({"HIPWEAR_PYTHON_LIBRARY": "/nonexistent/libpython3.99.so"}, "cannot load the Python library"),
+    ({"HIPWEAR_PYTHON_PATH": "/nonexistent/site-packages"}, "/nonexistent/site-packages (recorded at build time, or "
+                                                            "in HIPWEAR_PYTHON_PATH) is missing"),
+])
+def test_a_wrong_python_configuration_is_an_error_never_an_exit(host, python_fmu_path, tmp_path, variables, message):
+    """The Python runtime in a host without Python, configured wrongly: fmi2Instantiate answers NULL
+    with a line naming what is missing and the variable that fixes it; the host goes on and exits 0."""
+    fmu = Unpacked(python_fmu_path, tmp_path, "python")
+    text = START.replace("$GUID", fmu.guid).replace("$URI", fmu.uri) + "free\n"
+    r = subprocess.run(["env", "-i", *(f"{k}={v}" for k, v in variables.items()), str(host), str(fmu.binary)],
+                       input=text, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0 and r.stdout.rstrip().endswith("END"), (r.returncode, r.stdout[-2000:])
+    assert "= NULL" in r.stdout
+    assert message in r.stdout, r.stdout[-2000:]
+
+
+def test_the_python_runtime_ignores_the_hosts_pythonpath(host, python_fmu_path, tmp_path):
+    """A stray numpy on the host's PYTHONPATH is never imported: the runtime's Python is isolated."""
+    stray = tmp_path / "stray" / "numpy"
+    stray.mkdir(parents=True)
+    (stray / "__init__.py").write_text("raise SystemExit('the stray numpy was imported')\n")
+    fmu = Unpacked(python_fmu_path, tmp_path / "unz", "python")
+    text = START.replace("$GUID", fmu.guid).replace("$URI", fmu.uri) + "term\nfree\n"
+    r = subprocess.run(["env", "-i", f"PYTHONPATH={tmp_path / 'stray'}", f"PYTHONUSERBASE={tmp_path}", str(host),
+                        str(fmu.binary)], input=text, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0 and "= instance" in r.stdout and "stray" not in r.stdout, r.stdout[-2000:]
+    statuses = [ln[2:] for ln in r.stdout.splitlines() if ln.startswith("= ")]
+    assert statuses[1:] == ["0"] * (len(statuses) - 1)

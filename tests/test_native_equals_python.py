@@ -22,6 +22,7 @@ import hipwear as hw  # noqa: E402
 from hipwear.fmi.variables import OUTPUT_NAMES  # noqa: E402
 from hipwear.io.output import map_columns  # noqa: E402
 from hipwear.io.tables import read_table  # noqa: E402
+from hipwear.model.cross_shear import ROUNDING_FLOOR  # noqa: E402
 from hipwear.model.parameters import RANGES  # noqa: E402
 
 EXAMPLES = int(os.environ.get("HIPWEAR_NATIVE_EXAMPLES", "200"))
@@ -29,10 +30,17 @@ FINE = os.environ.get("HIPWEAR_NATIVE_FINE") == "1"
 REL = 1e-12
 
 
-def close(a: float, b: float) -> bool:
+#: CS is a ratio in [0, 1/2] known only to its rounding floor in absolute terms (hipwear.model.cross_shear):
+#: for a node that slid nearly one way it is a difference of nearly equal eigenvalues, so its relative
+#: error grows as 1 / CS while its absolute error stays at a few ulp. CS outputs are compared to 1e-12
+#: relative or to that floor absolute, whichever is wider; every other output to 1e-12 relative.
+CS_ABS = ROUNDING_FLOOR
+
+
+def close(a: float, b: float, atol: float = 1e-300) -> bool:
     if math.isnan(a) or math.isnan(b):
         return math.isnan(a) and math.isnan(b)
-    return abs(a - b) <= REL * max(abs(a), abs(b)) + 1e-300
+    return abs(a - b) <= REL * max(abs(a), abs(b)) + atol
 
 
 def in_range(name: str):
@@ -112,7 +120,7 @@ def compare_step(d, acc, where: str) -> None:
     assert close(d.get("contact_area"), cur.contact_area), where
     assert bool(d.get("edge_loading")) == bool(cur.edge_loading), where
     assert d.get("cycles_completed") == acc.cycles_completed, where
-    assert close(d.get("cross_shear_mean"), acc.cross_shear_mean()), where
+    assert close(d.get("cross_shear_mean"), acc.cross_shear_mean(), CS_ABS), where
     total, creep = acc.penetration()
     assert close(d.get("penetration_total"), total) and close(d.get("penetration_creep"), creep), where
 
@@ -165,6 +173,7 @@ def test_native_equals_python_over_random_parameters_and_steps(native, data, tmp
     for name, ref in cols.items():
         got = tab.columns[name]
         atol = REL * prm.cup_radius if name.endswith("_m") and name[0] in "xyz" else 1e-300   # positions near 0
+        atol = CS_ABS if name == "cross_shear" else atol
         ok = np.isclose(got, ref, rtol=REL, atol=atol) | (np.isnan(got) & np.isnan(ref))
         assert ok.all(), (name, int((~ok).sum()))
 

@@ -22,6 +22,7 @@ import hipwear as hw
 from hipwear.fmi.cosim import run_fmu
 from hipwear.io.output import map_columns
 from hipwear.io.tables import read_table
+from hipwear.model.cross_shear import ROUNDING_FLOOR
 
 HOST_SOURCE = Path(__file__).parent / "c_host" / "fmi2_script_host.c"
 ACTIVITIES = ["iso14242-1", "prosim", "opensim-gait2392-walk", "bergmann-walking"]
@@ -151,6 +152,7 @@ def test_equals_the_python_core_on_every_shipped_activity(native_fmu, name, tmp_
             cols[f"wear_depth_m_{law}"] = acc.wear_depth[k]
         for col, want in cols.items():
             atol = 1e-12 * prm.cup_radius if col[0] in "xyz" and col.endswith("_m") else 0.0
+            atol = ROUNDING_FLOOR if col == "cross_shear" else atol   # CS: known to its rounding floor
             got = tab.columns[col]
             same = np.isclose(got, want, rtol=1e-12, atol=atol) | (np.isnan(got) & np.isnan(want))
             assert same.all(), (col, int((~same).sum()))

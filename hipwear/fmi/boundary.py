@@ -1,4 +1,4 @@
-"""The FMI 2.0 boundary of hipwear's FMUs: what the FMU's C runtime (fmu_src/runtime/hipwear_fmi2.c)
+"""The FMI 2.0 boundary of hipwear's FMUs: what the FMU's C runtime (fmu_src/runtime)
 calls, one method per FMI function.
 
 The runtime packs arguments (value references as uint32, Reals as float64, Integers and Booleans as

@@ -1,0 +1,51 @@
+/* The native FMU instance that fmi2.c (life cycle, values, stepping) and fmi2_states.c (FMU states)
+ * share. */
+#ifndef HW_FMI2_INSTANCE_H
+#define HW_FMI2_INSTANCE_H
+#include "fmi2_types.h"
+#include "hw_model.h"
+
+enum { INSTANTIATED, INITIALIZATION, STEPPING, TERMINATED };
+extern const char *const LIFE[4];
+#define INSTANCE_MAGIC 0x48575231u
+#define STATE_MAGIC 0x48575331u
+#define STATE_TAG "HWSTATE1"
+
+typedef struct hw_fmu_state {
+    unsigned magic;
+    struct hw_fmu_state *next;
+    hw_buf blob;
+} hw_fmu_state;
+
+typedef struct hw_instance {
+    unsigned magic;
+    struct hw_instance *next;
+    char *name;
+    fmi2CallbackFunctions cb;
+    int logging_on, life;
+    double r[HW_N_VARIABLES];
+    int b[HW_N_VARIABLES];
+    char *s[HW_N_VARIABLES];
+    int acc_ok;
+    hw_accumulator acc;
+    char init_error[HW_MSG];
+    int has_time;
+    double time, start_time;
+    int said_worn_through;
+    long long out_cycles;
+    int vr_depth[HW_N_LAWS], vr_volume[HW_N_LAWS], wear_law;
+    hw_fmu_state *states;
+} hw_instance;
+
+
+hw_instance *checked(fmi2Component c);
+void logf_(hw_instance *in, fmi2Status st, const char *fmt, ...);
+int initialize(hw_instance *in, char *err);
+void free_model(hw_instance *in);
+void notice(void *env, const char *text);
+long utf8_error(const unsigned char *s, const char **why);
+
+#define INSTANCE(fn)                                                                              \
+    hw_instance *in = checked(c);                                                                 \
+    if (!in) return fmi2Error; /* not a live instance of this FMU: refused, never dereferenced */
+#endif
