@@ -4,6 +4,7 @@
 
 DATA_DIR holds subject01_walk1_JointReaction_pelvis.sto and subject01_walk1_Kinematics.sto
 (default: the trial shipped in models/opensim/gait2392-walk, CC BY 3.0). Prints h_max (mm/Mc) and V (mm^3/Mc) per law.
+Needs no extra (the core install).
 """
 import sys
 from pathlib import Path

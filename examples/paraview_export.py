@@ -1,9 +1,16 @@
 """HipWear.fmu's result_file -> VTK surface for ParaView, CSV maps and PNG figures.
 
+Needs the extra `vtk` (meshio): pip install 'hipwear[vtk]'.
+
     python examples/paraview_export.py [OUT_DIR]
 """
 import sys
 from pathlib import Path
+
+try:
+    import meshio  # noqa: F401  (the extra this example needs, checked before any work)
+except ImportError:
+    sys.exit("examples/paraview_export.py needs the optional package meshio: pip install 'hipwear[vtk]'")
 
 import hipwear as hw
 from hipwear.fmi.cosim import run_fmu

@@ -5,10 +5,17 @@ The SSP binds HipWear's cycles_per_period = 1e6 (one played cycle books 1e6 real
 applies SSP parameter bindings; fmpy.ssp drops them silently (its wear would be 1e6 times too small),
 so they are handed to it with `parameter_set=fmpy_parameter_set(ssp)`.
 
+Needs the extra `ssp` (libcosimpy): pip install 'hipwear[ssp]'.
+
     python examples/ssp_gait_driver.py [OUT_DIR]
 """
 import sys
 from pathlib import Path
+
+try:
+    import libcosimpy  # noqa: F401  (the extra this example needs, checked before any work)
+except ImportError:
+    sys.exit("examples/ssp_gait_driver.py needs the optional package libcosimpy: pip install 'hipwear[ssp]'")
 
 import hipwear as hw
 from hipwear.fmi.cosim import run_fmu

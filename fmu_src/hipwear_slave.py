@@ -10,7 +10,7 @@ it on. A one-step pre-roll lets masters that hand values over one step late (fmp
 activity's first sample to the first booked step.
 
 Error handling: nothing here raises. An invalid parameter (found at exit_initialization_mode), a
-NaN, infinite or out-of-bound input, a step longer than MAX_STEP_CYCLES cycle periods or an unknown
+NaN, infinite or out-of-bound input, a step over the work bound (hipwear.model.limits) or an unknown
 name is logged with status fmi2Error (variable, value, valid range) and the step is refused;
 nothing already accumulated changes, and the instance goes on once the input is valid again.
 hipwear's FMI runtime (runtime/*.c with hipwear.fmi.boundary) turns every call that
@@ -45,10 +45,8 @@ accumulator = importlib.import_module(CORE + ".model.accumulator")
 state_codec = importlib.import_module(CORE + ".io.state_codec")
 errors = importlib.import_module(CORE + ".errors")
 fmu_variables = importlib.import_module(CORE + ".fmi.variables")
+limits = importlib.import_module(CORE + ".model.limits")
 
-#: a step may span at most this many cycle periods: a step answers in bounded time (longer
-#: spans of real cycles are booked with cycles_per_period, not with longer steps)
-MAX_STEP_CYCLES = 100.0
 
 INPUTS = fmu_variables.INPUT_NAMES
 TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
@@ -169,11 +167,13 @@ class HipWear(Fmi2Slave):
             if not (math.isfinite(step_size) and step_size > 0.0):
                 self._log_error(f"communicationStepSize = {step_size!r} s is invalid: valid is a finite number > 0")
                 return False
-            longest = MAX_STEP_CYCLES * self._acc.params.cycle_period
-            if step_size > longest:
-                self._log_error(f"communicationStepSize = {step_size!r} s is invalid: valid is (0, {longest:g}] s "
-                                f"({MAX_STEP_CYCLES:g} cycle periods; book more real cycles per simulated cycle "
-                                "with cycles_per_period)")
+            acc = self._acc
+            n, period = acc.mesh.size, acc.params.cycle_period
+            if limits.step_node_steps(n, step_size, period, acc.field) > limits.MAX_STEP_NODE_STEPS:
+                self._log_error(f"communicationStepSize = {step_size!r} s is invalid: valid is "
+                                f"(0, {limits.longest_step(n, period, acc.field):g}] s (a step may cost at most "
+                                f"{limits.MAX_STEP_NODE_STEPS:g} node-steps: {n} nodes times the cycles it spans; "
+                                "book more real cycles per simulated cycle with cycles_per_period)")
                 return False
             load = [self.load_x, self.load_y, self.load_z]
             omega = [self.omega_x, self.omega_y, self.omega_z]

@@ -74,6 +74,11 @@ class SweepError(HipwearError, ValueError):
     """A malformed sweep file: names the file, the key and what is wrong."""
 
 
+class WorkLimitError(HipwearError, ValueError):
+    """A run, a step or a calibration would cost more than its bound (hipwear.model.limits): refused
+    before any work, with the estimate, the limit and how to raise it."""
+
+
 class ReferenceKeyError(HipwearError, KeyError):
     """A reference key that is not in the registry."""
 

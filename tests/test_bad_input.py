@@ -554,3 +554,70 @@ def test_a_cycle_that_cannot_wear_says_why(load, omega, fragment):
     with pytest.warns(hw.HipwearWarning, match=fragment):
         res = hw.simulate(constant_activity(load, omega), hw.Parameters(mesh_resolution=math.radians(4)))
     assert all(res.wear_volume(x) == 0.0 for x in res.laws)
+
+
+# ------------------------------------------------------------------ #23: one work bound, checked before any work
+def test_a_step_of_1e17_s_is_refused_at_once_with_the_longest_step_allowed():
+    import time
+    acc = hw.WearAccumulator(hw.Parameters())
+    t0 = time.perf_counter()
+    with pytest.raises(hw.ParameterError, match=r"step_size = 1e\+17 s is invalid: valid is \(0, \d+\] s on this mesh"):
+        acc.step(1e17, [0, 0, 2000], [0, 1, 0])
+    assert time.perf_counter() - t0 < 5 and acc.cycles_completed == 0
+
+
+def test_ten_million_simulated_cycles_are_refused_before_any_work(iso):
+    from hipwear.errors import WorkLimitError
+    with pytest.raises(WorkLimitError, match=r"would cost 5\.16e\+12 node-steps .*5156 nodes x 100 steps x 10000000"):
+        hw.simulate(iso, cycles_simulated=10**7, cycles=1e7)
+
+
+def test_the_work_limit_is_raised_explicitly_and_checked_itself(iso):
+    from hipwear.errors import WorkLimitError
+    with pytest.raises(WorkLimitError, match="work_limit = -1 is invalid"):
+        hw.simulate(iso, work_limit=-1)
+    with pytest.raises(WorkLimitError):
+        hw.simulate(iso, cycles_simulated=2, cycles=2, work_limit=1e5)
+    assert hw.simulate(iso, cycles_simulated=2, cycles=2, work_limit=1e7).cycles_simulated == 2
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["calibrate-contact", "--load-max", "1e9", "--load-step", "1"], "load_max = 1000000000.0 N is invalid"),
+    (["calibrate-contact", "--load-max", "3000", "--load-step", "1"], "3001 finite-element solves, above 1000"),
+    (["daily-life", "--update-every-years", "1e-6"], "node-steps"),
+    (["run", "--activity", "iso14242-1", "--cycles", "1e6", "--steps-per-cycle", "100000", "--max-work", "1e6"],
+     "would cost 5.16e+08 node-steps"),
+    (["export", "--maps", "maps.csv"], "nothing to export to"),
+    (["run", "--activity", "iso14242-1", "--maps", "-"], "--maps = '-' is invalid: valid is a file name"),
+])
+def test_work_bounds_and_conventions_on_the_command_line(argv, fragment, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert fragment in err and "Traceback" not in err
+
+
+def test_version_and_json_to_standard_output(capsys, tmp_path, monkeypatch):
+    import json
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as e:
+        main(["--version"])
+    assert e.value.code == 0 and capsys.readouterr().out.startswith("hipwear ")
+    assert main(["-q", "run", "--activity", "iso14242-1", "--json", "-"]) == 0
+    out = capsys.readouterr()
+    summary = json.loads(out.out)             # standard output holds the JSON alone
+    assert summary["laws"]["archard_constant"]["wear_volume_m3"] > 0
+    assert "warning" not in out.err          # -q: results and errors only
+    assert not (tmp_path / "-").exists()
+
+
+def test_angles_in_degrees_in_a_run_file(tmp_path, capsys):
+    cfg = tmp_path / "run.toml"
+    cfg.write_text('[parameters]\ncup_inclination = "45 deg"\n')
+    assert main(["run", "--activity", "iso14242-1", "--config", str(cfg), "--json", str(tmp_path / "a.json")]) == 0
+    import json
+    got = json.loads((tmp_path / "a.json").read_text())["parameters"]["cup_inclination"]
+    assert got == pytest.approx(math.radians(45), rel=1e-15)
+    cfg.write_text('[parameters]\ncup_inclination = "45 degrees"\n')
+    assert main(["run", "--activity", "iso14242-1", "--config", str(cfg)]) == 2
+    assert "cup_inclination = '45 degrees'" in capsys.readouterr().err

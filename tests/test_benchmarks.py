@@ -15,8 +15,9 @@ def test_benchmarks_short_mode_runs_and_prints_ratios():
     assert r.returncode == 0, r.stderr[-3000:]
     out = r.stdout
     assert "| benchmark | measured | ratio | check | target |" in out
-    for key in ("cross-shear: closed form", "one cycle, 100 steps", "scaling with nodes", "HipWear.fmu, raw FMI",
-                "fmpy.simulate_fmu"):
+    for key in ("cross-shear: closed form", "one cycle, 100 steps", "scaling with nodes",
+                "HipWear.fmu native, raw FMI calls", "HipWear.fmu python runtime, raw FMI calls", "fmpy.simulate_fmu",
+                "start-up: HipWear.fmu (native runtime)"):
         assert key in out, key
     assert "x faster" in out and "ratio " in out
     # the closed form and the minimisation agree (a contract, not a timing)

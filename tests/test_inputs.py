@@ -101,6 +101,15 @@ def test_unknown_law_is_named():
         hw.WearAccumulator(laws=["archard"])
 
 
+def test_a_default_cycle_period_becomes_the_activitys(iso):
+    """As on the command line, in TOML and in run_fmu: the 1.235 s walk runs with Parameters()."""
+    walk = hw.load_activity("opensim-gait2392-walk")
+    a = hw.simulate(walk, hw.Parameters(side="right"))
+    b = hw.simulate(walk, hw.Parameters(side="right", cycle_period=walk.period))
+    assert a.params.cycle_period == walk.period
+    assert a.wear_volume("liu_cross_shear") == b.wear_volume("liu_cross_shear")
+
+
 def test_cycle_period_must_match_the_activity(iso):
     with pytest.raises(hw.ParameterError, match=r"cycle_period = 1.2 s is invalid: valid is the activity's period"):
         hw.simulate(iso, hw.Parameters(cycle_period=1.2))
@@ -235,11 +244,11 @@ def test_flexion_of_the_left_hip_turns_the_femur_forward():
     assert r.apply([0.0, 0.0, -1.0])[0][1] > 0.29
 
 
-def test_the_readme_parameter_table_lists_exactly_the_declared_parameters():
-    """The table is written by hand for people; this keeps it in step with the one declaration."""
+def test_the_guides_parameter_table_lists_exactly_the_declared_parameters():
+    """The table of docs/user-guide.md is generated from the one declaration; this reads it back."""
     from pathlib import Path
     from hipwear.model.parameters import DESCRIPTIONS, RANGES, names
-    text = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    text = (Path(__file__).resolve().parent.parent / "docs" / "user-guide.md").read_text()
     section = text.split("## Parameters", 1)[1].split("\n## ", 1)[0]
     rows = {ln.split("|")[1].strip(): ln.split("|")[2].strip() for ln in section.splitlines()
             if ln.startswith("| ") and not ln.startswith("| name") and not ln.startswith("|---")}
@@ -247,7 +256,7 @@ def test_the_readme_parameter_table_lists_exactly_the_declared_parameters():
     for name, unit in rows.items():
         assert DESCRIPTIONS[name]
         if name in RANGES:
-            assert unit == (RANGES[name].unit or "-"), name
+            assert unit == RANGES[name].unit, name
 
 
 def test_make_activity_writes_bergmann_walking_at_another_body_weight(tmp_path, capsys):

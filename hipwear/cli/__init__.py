@@ -25,7 +25,7 @@ import warnings
 
 from ..io.data import DEFAULT_MIX
 from ..errors import HipwearError, HipwearWarning
-from .common import _count, _positive
+from .common import NOTES, _count, _positive
 from .run import cmd_run
 from .studies import (cmd_compare_activities, cmd_compare_cs, cmd_compare_kc, cmd_compare_laws, cmd_daily_life,
                       cmd_sensitivity)
@@ -33,8 +33,38 @@ from .fmu import cmd_build_fmu, cmd_cosimulate
 from .data import cmd_calibrate_contact, cmd_export, cmd_import_opensim, cmd_make_activity, cmd_sweep
 
 
+#: one example per command, shown by `hipwear COMMAND --help` and in docs/commands.md
+EXAMPLES = {
+    "run": "hipwear run --activity prosim --cycles 1e6 --json out/run.json --maps out/maps.csv",
+    "compare-laws": "hipwear compare-laws --activity iso14242-1 --output out/laws",
+    "sensitivity": "hipwear sensitivity body-weight --output out/bw",
+    "compare-activities": "hipwear compare-activities bergmann-walking@35 iso14242-1@45 --no-maps",
+    "compare-cs": "hipwear compare-cs --output out/cs",
+    "compare-kc": "hipwear compare-kc --output out/kc",
+    "daily-life": "hipwear daily-life --years 10 --output out/daily",
+    "cosimulate": "hipwear cosimulate --activity iso14242-1 --output out",
+    "import-opensim": "hipwear import-opensim --reaction walk_JointReaction.sto --coordinates walk_ik.mot "
+                      "--side right --output walk.csv",
+    "make-activity": "hipwear make-activity bergmann-walking --body-weight 700 --output walk700.csv",
+    "export": "hipwear export --maps out/fmu_maps.csv --figures out/figures",
+    "calibrate-contact": "hipwear calibrate-contact --config implant.toml --output implant.csv",
+    "sweep": "hipwear sweep --config examples/sweep_sobol.toml --output out/sweep",
+    "build-fmu": "hipwear build-fmu --output dist/HipWear.fmu",
+}
+
+
+def _command(sub, name: str, text: str) -> argparse.ArgumentParser:
+    return sub.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".",
+                          epilog=f"example: {EXAMPLES[name]}", formatter_class=argparse.RawDescriptionHelpFormatter)
+
+
 def parser() -> argparse.ArgumentParser:
+    from ..version import __version__
     p = argparse.ArgumentParser(prog="hipwear", description=__doc__.split("\n")[0])
+    p.add_argument("--version", action="version", version=f"hipwear {__version__}")
+    talk = p.add_mutually_exclusive_group()
+    talk.add_argument("-q", "--quiet", action="store_true", help="print results and errors only (no warnings)")
+    talk.add_argument("-v", "--verbose", action="store_true", help="print every warning as it comes, with its case")
     sub = p.add_subparsers(dest="command", required=True)
 
     def common(sp, output=True):
@@ -45,7 +75,7 @@ def parser() -> argparse.ArgumentParser:
             sp.add_argument("--output", default="out", help="output folder (default out/)")
             sp.add_argument("--no-maps", action="store_true", help="skip the map figures")
 
-    r = sub.add_parser("run", help="simulate one activity and report every law")
+    r = _command(sub, "run", "simulate one activity and report every law")
     common(r, output=False)
     r.add_argument("--cycles", type=_positive, help="real cycles to report (default 1e6)")
     r.add_argument("--steps-per-cycle", type=_count, help="equal steps per cycle (default: the activity's samples)")
@@ -65,26 +95,28 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("--years", type=_positive, help="with --mix: years of the mix (default 1)")
     r.add_argument("--update-every-years", type=_positive,
                    help="with --mix: years between geometry updates (the activities interleaved in each)")
+    r.add_argument("--max-work", type=_positive, help="node-steps the run may cost (default 2e10, about ten minutes "
+                                                      "with numba): a longer run is refused before it starts")
     r.set_defaults(func=cmd_run)
-    s = sub.add_parser("compare-laws", help="study 1: the wear laws under one activity")
+    s = _command(sub, "compare-laws", "study 1: the wear laws under one activity")
     common(s)
     s.set_defaults(func=cmd_compare_laws)
-    s = sub.add_parser("sensitivity", help="studies 2-3: kinematics, load components, body weight")
+    s = _command(sub, "sensitivity", "studies 2-3: kinematics, load components, body weight")
     s.add_argument("which", choices=["kinematics", "load-components", "body-weight"])
     common(s)
     s.set_defaults(func=cmd_sensitivity)
-    s = sub.add_parser("compare-activities", help="study 4: boundary conditions (NAME@INCLINATION_DEG ...)")
+    s = _command(sub, "compare-activities", "study 4: boundary conditions (NAME@INCLINATION_DEG ...)")
     s.add_argument("cases", nargs="*", default=["bergmann-walking@35", "opensim-gait2392-walk@35", "iso14242-1@45",
                                                     "prosim@45"])
     common(s)
     s.set_defaults(func=cmd_compare_activities)
-    s = sub.add_parser("compare-cs", help="study 5: cross-shear definitions and weightings")
+    s = _command(sub, "compare-cs", "study 5: cross-shear definitions and weightings")
     common(s)
     s.set_defaults(func=cmd_compare_cs)
-    s = sub.add_parser("compare-kc", help="study 6: k_c against pressure, and fits of the same k_f(CS) data")
+    s = _command(sub, "compare-kc", "study 6: k_c against pressure, and fits of the same k_f(CS) data")
     common(s)
     s.set_defaults(func=cmd_compare_kc)
-    d = sub.add_parser("daily-life", help="wear per year of a mix of daily activities, by activity and law")
+    d = _command(sub, "daily-life", "wear per year of a mix of daily activities, by activity and law")
     d.add_argument("--mix", default=DEFAULT_MIX,
                    help=f"mix TOML ([mix] activity = events per year) or a shipped mix (default {DEFAULT_MIX}: "
                         "bergmann-walking, 2.24e6 cycles a year, Kinkel et al. 2009)")
@@ -95,15 +127,16 @@ def parser() -> argparse.ArgumentParser:
     d.add_argument("--geometry-law", default="liu_cross_shear", help="the law that shapes the worn surface")
     d.add_argument("--creep", action="store_true", help=argparse.SUPPRESS)
     d.add_argument("--output", default="out", help="output folder (default out/)")
+    d.add_argument("--max-work", type=_positive, help="node-steps the mix may cost (default 2e10)")
     d.set_defaults(func=cmd_daily_life)
-    c = sub.add_parser("cosimulate", help="the main job: build HipWear.fmu and co-simulate an activity with fmpy")
+    c = _command(sub, "cosimulate", "the main job: build HipWear.fmu and co-simulate an activity with fmpy")
     common(c, output=False)
     c.add_argument("--fmu", default="dist/HipWear.fmu", help="FMU path (built there unless --no-build)")
     c.add_argument("--no-build", action="store_true", help="use an existing FMU")
     c.add_argument("--cycles", type=_count, default=1, help="simulated cycles (each stands for 1e6 real ones)")
     c.add_argument("--output", default="out", help="output folder (default out/)")
     c.set_defaults(func=cmd_cosimulate)
-    o = sub.add_parser("import-opensim", help="OpenSim JointReaction + coordinates to a hipwear activity CSV")
+    o = _command(sub, "import-opensim", "OpenSim JointReaction + coordinates to a hipwear activity CSV")
     o.add_argument("--reaction", required=True,
                    help="JointReaction .sto with the hip force on the femur in the pelvis frame")
     o.add_argument("--coordinates", required=True, help="coordinates .sto/.mot with hip flexion, adduction, rotation")
@@ -116,12 +149,12 @@ def parser() -> argparse.ArgumentParser:
                    help="read the files directly (default) or through the opensim package's API")
     o.add_argument("--output", required=True, help="activity CSV to write")
     o.set_defaults(func=cmd_import_opensim)
-    m = sub.add_parser("make-activity", help="bergmann-walking at another body weight, as an activity CSV")
+    m = _command(sub, "make-activity", "bergmann-walking at another body weight, as an activity CSV")
     m.add_argument("name", choices=["bergmann-walking"])
     m.add_argument("--body-weight", type=_positive, required=True, help="body weight [N] (the shipped file: 840)")
     m.add_argument("--output", required=True, help="activity CSV to write")
     m.set_defaults(func=cmd_make_activity)
-    e = sub.add_parser("export", help="a maps CSV (run --maps, or the FMU's result_file) to VTK and PNG")
+    e = _command(sub, "export", "a maps CSV (run --maps, or the FMU's result_file) to VTK and PNG")
     e.add_argument("--maps", required=True, help="maps CSV")
     e.add_argument("--config", help="the run's configuration TOML (its mesh must match the file)")
     e.add_argument("--cycles", type=_positive, default=1e6,
@@ -129,7 +162,7 @@ def parser() -> argparse.ArgumentParser:
     e.add_argument("--vtk", help="VTK file to write (ParaView)")
     e.add_argument("--figures", help="folder for the PNG figures")
     e.set_defaults(func=cmd_export)
-    k = sub.add_parser("calibrate-contact", help="FE calibration of the paper's fitted contact law for an implant")
+    k = _command(sub, "calibrate-contact", "FE calibration of the paper's fitted contact law for an implant")
     k.add_argument("--config", help="TOML: [parameters] (the implant) and optional [calibration] (load_max, load_step, "
                                     "n_theta, n_thickness, n_head, head)")
     k.add_argument("--output", default="contact-calibration.csv", help="calibration CSV to write")
@@ -141,13 +174,13 @@ def parser() -> argparse.ArgumentParser:
     k.add_argument("--n-head", type=_count, default=24,
                    help="elements along the head radius, elastic head (default 24)")
     k.set_defaults(func=cmd_calibrate_contact)
-    w = sub.add_parser("sweep", help="parameter sweeps and global sensitivity on Dask")
+    w = _command(sub, "sweep", "parameter sweeps and global sensitivity on Dask")
     w.add_argument("--config", required=True, help="sweep TOML ([base], [design], [vary.NAME])")
     w.add_argument("--scheduler", help="Dask scheduler address (default: a LocalCluster here; 'serial': in-process)")
     w.add_argument("--workers", type=_count, default=2, help="LocalCluster workers (default 2)")
     w.add_argument("--output", default="out/sweep", help="output folder (results.csv, sensitivity.*)")
     w.set_defaults(func=cmd_sweep)
-    b = sub.add_parser("build-fmu", help="build HipWear.fmu")
+    b = _command(sub, "build-fmu", "build HipWear.fmu")
     b.add_argument("--kind", default="HipWear", choices=["HipWear", "GaitDriver"],
                    help="HipWear (the wear model) or GaitDriver (plays an activity back)")
     b.add_argument("--output", help="FMU path (default dist/KIND.fmu)")
@@ -162,6 +195,7 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
+    NOTES.level = 0 if args.quiet else 2 if args.verbose else 1
     try:
         with warnings.catch_warnings():   # a run's warnings are printed once, plainly, from its result
             warnings.simplefilter("ignore", HipwearWarning)
@@ -180,6 +214,11 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("hipwear: interrupted", file=sys.stderr)
         return 130
+    finally:
+        try:
+            NOTES.flush()   # every warning once, after the results
+        except (BrokenPipeError, OSError):
+            pass
 
 
 if __name__ == "__main__":

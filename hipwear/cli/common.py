@@ -1,11 +1,12 @@
 """Shared pieces of the commands: argument types, run files, the activity and parameters of a run."""
 from __future__ import annotations
+import sys
 import argparse
 import math
 from ..io.activities import load_activity
 from ..errors import ParameterError
 from ..model.parameters import Parameters
-from ..io.config import read_toml
+from ..io.config import angles_in_radians, read_toml
 
 
 def _count(text: str) -> int:
@@ -49,6 +50,7 @@ def _config(path: str | None) -> tuple[dict, dict]:
     params = data.get("parameters", {})
     if not isinstance(params, dict):
         raise ParameterError("parameters", params, f"a [parameters] table in {path}")
+    params = angles_in_radians(params, path)
     top = {k: v for k, v in data.items() if k != "parameters"}
     for key, value in top.items():
         if key not in TOP_KEYS:
@@ -105,3 +107,30 @@ def _print_references(args, keys: list[str]) -> None:
 #: the default): bergmann-walking is the in-vivo case here, the OpenSim walk scaled to Bergmann's
 #: peak (hipwear.io.reference_cycles; docs/validation.md says why it is the default).
 STUDY_ACTIVITY = "bergmann-walking"
+
+
+class Notes:
+    """The command's warnings, each said once: repeated texts (the same rim warning for every case of
+    a study) are gathered with the cases they came from and printed at the end with a count.
+    -q/--quiet says none, -v/--verbose says each as it comes."""
+
+    def __init__(self) -> None:
+        self.level = 1
+        self.seen: dict[str, list[str]] = {}
+
+    def warn(self, text: str, case: str | None = None) -> None:
+        if self.level >= 2:
+            print(f"warning{f' [{case}]' if case else ''}: {text}", file=sys.stderr)
+        self.seen.setdefault(text, []).append(case or "")
+
+    def flush(self) -> None:
+        if self.level == 1:
+            for text, cases in self.seen.items():
+                named = [c for c in cases if c]
+                where = f" ({len(cases)} cases: {'; '.join(named[:4])}{', ...' if len(named) > 4 else ''})" \
+                    if len(cases) > 1 and named else (f" ({len(cases)} times)" if len(cases) > 1 else "")
+                print(f"warning{where}: {text}", file=sys.stderr)
+        self.seen = {}
+
+
+NOTES = Notes()

@@ -1,11 +1,14 @@
 """The data commands: `import-opensim`, `make-activity`, `export`, `calibrate-contact`, `sweep`."""
 from __future__ import annotations
+import math
 import sys
 import numpy as np
 from pathlib import Path
 from ..errors import ParameterError
 from ..model.parameters import Parameters
-from .common import _check_outputs, _config
+from ..errors import WorkLimitError
+from ..model.limits import MAX_FE_LOADS, MAX_LOAD
+from .common import NOTES, _check_outputs, _config
 
 
 def cmd_import_opensim(args) -> int:
@@ -41,8 +44,14 @@ def cmd_export(args) -> int:
     """Maps CSV (from `run --maps` or HipWear.fmu's result_file) to VTK for ParaView and PNG figures."""
     from ..io.output import read_maps, write_vtk
     from ..studies.plots import figures_from_maps
+    if not (args.vtk or args.figures):
+        raise ParameterError("--maps", args.maps, "given with --vtk F and/or --figures DIR (there is nothing "
+                             "to export to)")
     params = Parameters.from_mapping(_config(args.config)[0]) if args.config else None  # else the file's own
     _check_outputs(args, files=("vtk",), folders=("figures",))
+    if args.vtk:
+        from ..extras import require
+        require("meshio", "vtk", "VTK output (--vtk)")
     maps = read_maps(args.maps)                  # checked before anything is written
     if args.vtk:
         print(f"wrote {write_vtk(maps, args.vtk)}")
@@ -61,8 +70,15 @@ def cmd_calibrate_contact(args) -> int:
     cal = top.get("calibration", {})
     load_max = float(args.load_max if args.load_max is not None else cal.get("load_max", 3000.0))
     load_step = float(args.load_step if args.load_step is not None else cal.get("load_step", 100.0))
-    if not (load_max > 0 and load_step > 0 and load_step <= load_max):
+    if not (math.isfinite(load_max) and 0 < load_max <= MAX_LOAD):
+        raise ParameterError("load_max", load_max, f"(0, {MAX_LOAD:g}] (above any hip contact force)", "N")
+    if not (load_step > 0 and load_step <= load_max):
         raise ParameterError("load_step", load_step, f"(0, load_max = {load_max:g}] N")
+    if load_max / load_step + 1 > MAX_FE_LOADS:
+        raise WorkLimitError(f"load_max / load_step = {load_max:g} / {load_step:g} N would be "
+                             f"{load_max / load_step + 1:.6g} finite-element solves, above {MAX_FE_LOADS}: take "
+                             f"load_step >= {load_max / (MAX_FE_LOADS - 1):.4g} N (the table is interpolated between "
+                             "rows as power laws)")
     spec = FEMeshSpec(int(cal.get("n_theta", args.n_theta)), int(cal.get("n_thickness", args.n_thickness)),
                       int(cal.get("n_head", args.n_head)))
     head = cal.get("head", args.head)
@@ -80,6 +96,9 @@ def cmd_sweep(args) -> int:
     from ..studies.sweep import format_sensitivity, run_sweep
     _check_outputs(args, folders=("output",))
     res = run_sweep(args.config, args.output, scheduler=args.scheduler, workers=args.workers)
+    for text, n in res.get("warnings", {}).items():
+        for _ in range(n):
+            NOTES.warn(text)
     print(f"{len(res['results'])} cases in {res['path']} ({res['computed']} computed now, {res['skipped']} "
           f"already there) in {res['seconds']:.1f} s")
     if "sensitivity" in res:

@@ -1,12 +1,13 @@
 """`hipwear run`: one run, a long-term run or a mix, and its output files."""
 from __future__ import annotations
+import contextlib
 import math
 import sys
 import numpy as np
 from pathlib import Path
 from ..errors import ParameterError
 from ..model.parameters import Parameters
-from .common import _check_outputs, _config, _print_references, _setup
+from .common import NOTES, _check_outputs, _config, _print_references, _setup
 
 
 def _mix_run(args):
@@ -21,7 +22,8 @@ def _mix_run(args):
     if args.creep:
         params = params.replace(creep=True)
     return simulate_mix(load_mix(args.mix), params, years=args.years or 1.0, update_every_years=args.update_every_years,
-                        steps_per_cycle=args.steps_per_cycle, geometry_law=args.geometry_law)
+                        steps_per_cycle=args.steps_per_cycle, geometry_law=args.geometry_law,
+                        work_limit=args.max_work)
 
 
 def _print_mix(res) -> None:
@@ -48,7 +50,7 @@ def cmd_run(args) -> int:
         _check_outputs(args, files=("json",))
         res = _mix_run(args)
         for w in res.warnings:
-            print(f"warning: {w}", file=sys.stderr)
+            NOTES.warn(w)
         _print_mix(res)
         _print_references(args, res.references)
         if args.json:
@@ -59,6 +61,9 @@ def cmd_run(args) -> int:
         raise ParameterError("--years", args.years, "used with --mix only")
     activity, params, top = _setup(args)
     _check_outputs(args, files=("json", "maps", "trace", "vtk", "history"), folders=("figures",))
+    if args.vtk:   # the extra a command needs is checked before any work
+        from ..extras import require
+        require("meshio", "vtk", "VTK output (--vtk)")
     cycles = float(args.cycles if args.cycles is not None else top.get("cycles", 1e6))
     steps = args.steps_per_cycle or top.get("steps_per_cycle")
     update = args.update_every if args.update_every is not None else top.get("update_every")
@@ -66,49 +71,70 @@ def cmd_run(args) -> int:
         params = params.replace(creep=True)
     if update:
         return _run_long_term(args, activity, params, cycles, float(update), steps)
-    res = simulate(activity, params, cycles=cycles, steps_per_cycle=steps, progress=Progress())
+    res = simulate(activity, params, cycles=cycles, steps_per_cycle=steps, progress=Progress(),
+                   work_limit=args.max_work)
     for w in res.warnings:
-        print(f"warning: {w}", file=sys.stderr)
+        NOTES.warn(w)
+    s = res.summary()
+    # the files first (a reader that closes standard output early loses nothing), then the table;
+    # an output named '-' is standard output, and the table then goes to standard error
+    status, wrote = _write_outputs(args, res, s)
+    with contextlib.redirect_stdout(sys.stderr) if "-" in (args.json, args.maps, args.trace) else \
+            contextlib.nullcontext():
+        _print_run(args, res, params, cycles, s)
+        for line in wrote:
+            print(line)
+    if args.figures:
+        from ..model.contact import make_contact_model
+        from ..studies.plots import contact_figure, wear_maps_figure
+        d = Path(args.figures)
+        mc = cycles / 1e6
+        contact_figure(res.mesh, res.cycle, d / "contact.png", make_contact_model(params), res.activity.name)
+        depth = {law: 1e3 * res.wear_depth(law) / mc for law in res.laws}
+        wear_maps_figure(res.mesh, depth, d / "wear_maps.png", common_scale=False, title=res.activity.name)
+        print(f"wrote figures in {d}", file=sys.stderr if "-" in (args.json, args.maps, args.trace) else sys.stdout)
+    return status
+
+
+def _print_run(args, res, params, cycles: float, s: dict) -> None:
     mc = cycles / 1e6
     print(f"activity {res.activity.name}, {res.mesh.size} nodes, {res.cycle.trace_time.size} steps/cycle, "
           f"contact {params.contact_model}, {cycles:g} cycles")
     print(f"{'law':<30} {'h_max [mm/Mc]':>14} {'V [mm^3/Mc]':>12}")
     for law in res.laws:
         print(f"{law:<30} {1e3 * res.wear_depth_max(law) / mc:>14.4f} {1e9 * res.wear_volume(law) / mc:>12.3f}")
-    s = res.summary()
     print(f"mean CS {s['cross_shear_mean']:.4f}; p_max {s['contact_pressure_max_pa'] / 1e6:.2f} MPa; "
           f"psi_max {math.degrees(s['contact_semi_angle_max_rad']):.1f} deg; "
           f"edge loading {100 * s['edge_loading_fraction']:.1f} % of the cycle")
     _print_references(args, res.references)
-    status = _write_outputs(args, res, s)
-    if args.figures:
-        from ..model.contact import make_contact_model
-        from ..studies.plots import contact_figure, wear_maps_figure
-        d = Path(args.figures)
-        contact_figure(res.mesh, res.cycle, d / "contact.png", make_contact_model(params), res.activity.name)
-        depth = {law: 1e3 * res.wear_depth(law) / mc for law in res.laws}
-        wear_maps_figure(res.mesh, depth, d / "wear_maps.png", common_scale=False, title=res.activity.name)
-        print(f"wrote figures in {d}")
-    return status
 
 
-def _write_outputs(args, res, summary: dict) -> int:
-    """--trace, --json, --maps and --vtk of `hipwear run` (SI). An output that fails (a full disk)
-    is named and the others are still written; returns 2 if any failed, else 0."""
-    from ..io.output import result_columns, write_json, write_maps, write_trace, write_vtk
-    status = 0
+def _write_outputs(args, res, summary: dict) -> tuple[int, list[str]]:
+    """--trace, --json, --maps and --vtk of `hipwear run` (SI), each written whole; '-' is standard
+    output (JSON, CSV). An output that fails (a full disk) is named and the others are still
+    written. Returns (2 if any failed else 0, the 'wrote ...' lines to print)."""
+    import json
+
+    from ..io.output import _jsonable, result_columns, write_json, write_maps, write_trace, write_vtk
+    status, wrote = 0, []
     for name, write in (("trace", lambda p: write_trace(res, p)), ("json", lambda p: write_json(summary, p)),
                         ("maps", lambda p: write_maps(res, p)), ("vtk", lambda p: write_vtk(result_columns(res), p))):
         target = getattr(args, name, None)
         if not target:
             continue
+        if target == "-":
+            if name != "json":
+                raise ParameterError(f"--{name}", "-", "a file name (only --json may be '-', standard output)")
+            sys.stdout.write(json.dumps(_jsonable(summary), indent=2) + "\n")
+            sys.stdout.flush()
+            continue
         try:
-            print(f"wrote {write(target)}")
+            wrote.append(f"wrote {write(target)}")
         except OSError as exc:
             print(f"hipwear: error: --{name} {target}: could not be written ({exc.strerror or exc}); "
                   "the results above are complete", file=sys.stderr)
             status = 2
-    return status
+    return status, wrote
 
 
 def _run_long_term(args, activity, params, cycles, update, steps) -> int:
@@ -117,9 +143,9 @@ def _run_long_term(args, activity, params, cycles, update, steps) -> int:
     from ..io.progress import Progress
     law = args.geometry_law
     res = simulate_long_term(activity, params, cycles=cycles, update_every=update, geometry_law=law,
-                             steps_per_cycle=steps, progress=Progress())
+                             work_limit=args.max_work, steps_per_cycle=steps, progress=Progress())
     for w in res.warnings:
-        print(f"warning: {w}", file=sys.stderr)
+        NOTES.warn(w)
     cols = history_columns(res)
     c = cols["cycles"][1]
     print(f"long-term: {res.activity.name}, {res.cycles:g} cycles, geometry ({law}) updated every "
@@ -137,7 +163,9 @@ def _run_long_term(args, activity, params, cycles, update, steps) -> int:
     s = res.summary()
     s["history"] = res.history
     _print_references(args, res.references)
-    status = _write_outputs(args, res, s)
+    status, wrote = _write_outputs(args, res, s)
+    for line in wrote:
+        print(line)
     if args.history:
         print(f"wrote {write_history(res, args.history)}")
     if args.figures:

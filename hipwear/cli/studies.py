@@ -1,11 +1,10 @@
 """The paper's studies and daily life: `compare-*`, `sensitivity`, `daily-life`."""
 from __future__ import annotations
 import math
-import sys
 from pathlib import Path
 from ..io.activities import load_activity
 from ..errors import ParameterError
-from .common import STUDY_ACTIVITY, _check_outputs, _setup
+from .common import NOTES, STUDY_ACTIVITY, _check_outputs, _setup
 from .run import _mix_run, _print_mix
 
 
@@ -21,7 +20,7 @@ def _study(name, make_cases, args, laws=None, default_activity: str = STUDY_ACTI
     print(studies.format_table(table))
     for c, r in zip(cases, results):
         for w in r.warnings:
-            print(f"warning [{c.label}]: {w}", file=sys.stderr)
+            NOTES.warn(w, c.label)
     print(f"wrote {out}/{name}.csv, .json and PNG figures")
     print("references: " + ", ".join(collect(*(r.references for r in results))) + f" (in full in {name}.json)")
     return 0
@@ -72,7 +71,7 @@ def cmd_daily_life(args) -> int:
     _check_outputs(args, folders=("output",))
     res = _mix_run(args)
     for w in res.warnings:
-        print(f"warning: {w}", file=sys.stderr)
+        NOTES.warn(w)
     _print_mix(res)
     out = Path(args.output)
     per_year = {law: 1e3 * res.wear_depth(law) / res.years for law in res.laws}

@@ -1,12 +1,14 @@
 """TOML files: read them with one error that names the file, and the parameters of a run file."""
 from __future__ import annotations
 
+import math
+import re
 import tomllib
 from pathlib import Path
 from typing import Any
 
 from ..errors import ParameterError
-from ..model.parameters import Parameters
+from ..model.parameters import RANGES, Parameters
 from .files import read_text
 
 
@@ -20,8 +22,29 @@ def read_toml(path: str | Path) -> dict[str, Any]:
         raise ParameterError("config", str(p), f"valid TOML ({exc})") from None
 
 
+_ANGLE = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(deg|rad)\s*$")
+
+
+def angles_in_radians(table: dict[str, Any], where: str) -> dict[str, Any]:
+    """A parameter table with the angles a person typed in degrees ("45 deg") or with their unit
+    ("0.785 rad") as radians; a number stays as it is (radians, SI). Any other string for an angle
+    is refused naming the key."""
+    out = dict(table)
+    for key, value in table.items():
+        r = RANGES.get(key)
+        if r is None or r.unit != "rad" or not isinstance(value, str):
+            continue
+        m = _ANGLE.match(value)
+        if m is None:
+            raise ParameterError(key, value, f"an angle: a number in rad, or a text such as \"45 deg\" (in {where})",
+                                 "")
+        number = float(m.group(1))
+        out[key] = math.radians(number) if m.group(2) == "deg" else number
+    return out
+
+
 def parameters_from_toml(path: str | Path) -> Parameters:
     """The `[parameters]` table of a run configuration (or its top level if it has none)."""
     data = read_toml(path)
     table = data.get("parameters", {k: v for k, v in data.items() if not isinstance(v, dict)})
-    return Parameters.from_mapping(table)
+    return Parameters.from_mapping(angles_in_radians(table, str(path)))

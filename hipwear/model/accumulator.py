@@ -52,6 +52,7 @@ from .kernels import SHAPE_LINEAR, SHAPE_POWER, WEIGHT_FRICTION, WEIGHT_PRESSURE
 from .kernels import load_numba_integrate
 from .laws import BUILTIN_LAWS, get_law
 from .limits import CYCLE_END_TOLERANCE, MAX_CYCLES, MAX_LOAD, MAX_OMEGA, NUMBA_WORTH  # noqa: F401  (re-exported)
+from .limits import MAX_STEP_NODE_STEPS, longest_step, step_node_steps
 from .longterm import penetration
 from .mesh import CupMesh
 from .parameters import Parameters
@@ -143,13 +144,18 @@ class WearAccumulator:
         changed) where the contact model is undefined for the load."""
         dt, lv, wv = validate_step(dt, load, omega)
         setup, cycle, run = self.setup, self.cycle_integrals, self.run_state
+        period, n = setup.params.cycle_period, setup.mesh.size
+        if step_node_steps(n, dt, period, setup.field) > MAX_STEP_NODE_STEPS:
+            longest = longest_step(n, period, setup.field)
+            raise ParameterError("step_size", dt, f"(0, {longest:g}] s on this mesh (a step may cost at most "
+                                 f"{MAX_STEP_NODE_STEPS:g} node-steps: {n} nodes times the cycles it spans; book "
+                                 "real cycles with cycles_per_period)", "s")
         f = norm3(lv)
         # may raise before any state changes; a field model solves its own pressure in plan_step
         patch = NO_CONTACT if setup.field else setup.contact.patch(f)
         plan = plan_step(setup, run, dt, lv, wv, f, patch)
         closed = 0
         remaining = dt
-        period = setup.params.cycle_period
         tol = CYCLE_END_TOLERANCE * period
         recorded = False
         rates = StepRates(carried=np.zeros(3))

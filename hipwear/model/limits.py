@@ -1,4 +1,7 @@
 """The bounds every entry point of the model checks, declared once (the FMU, the CLI and the sweeps read them here)."""
+import math
+
+from ..errors import WorkLimitError
 
 #: A step ends a cycle if it reaches within this fraction of cycle_period of the cycle end.
 CYCLE_END_TOLERANCE = 1e-9
@@ -27,3 +30,36 @@ MAX_CYCLES = 1e10
 MAX_STEP_NODE_STEPS = 5e7
 #: Newton iterations of the worn-surface contact solve, at most (hipwear.model.contact.worn).
 FIELD_SOLVE_ITERATIONS = 60
+
+#: Largest work one run may cost unless the caller raises it (simulate's and simulate_mix's
+#: work_limit, the command line's --max-work), in node-steps: nodes x steps per cycle x simulated
+#: cycles. 2e10 is about ten minutes with numba (3e7 node-steps/s), more with numpy.
+MAX_RUN_NODE_STEPS = 2e10
+#: Largest number of loads of one FE calibration (each is one finite-element solve of a few seconds'
+#: tenth): 0 to 20 kN in 20 N steps.
+MAX_FE_LOADS = 1000
+
+
+def step_node_steps(nodes: int, dt: float, period: float, field: bool) -> float:
+    """The node-steps one accumulator step of dt costs: nodes x the sub-steps it is cut into at cycle
+    ends (at most floor(dt / period) + 2), plus a worn-surface solve's worst case."""
+    return nodes * (math.floor(dt / period) + 2.0 + (FIELD_SOLVE_ITERATIONS + 1 if field else 0))
+
+
+def longest_step(nodes: int, period: float, field: bool) -> float:
+    """The longest step [s] within MAX_STEP_NODE_STEPS on a mesh of `nodes` (0 if none is)."""
+    passes = math.floor(MAX_STEP_NODE_STEPS / nodes) - (FIELD_SOLVE_ITERATIONS + 1 if field else 0)
+    return max(0.0, (passes - 1.0) * period)
+
+
+def check_run_work(estimate: float, limit: float | None, what: str) -> None:
+    """Refuse, before any work, a run whose estimate exceeds `limit` (default MAX_RUN_NODE_STEPS)."""
+
+    bound = MAX_RUN_NODE_STEPS if limit is None else limit
+    if not (isinstance(bound, (int, float)) and not isinstance(bound, bool) and bound > 0 and math.isfinite(bound)):
+        raise WorkLimitError(f"work_limit = {limit!r} is invalid: valid is a finite number of node-steps > 0")
+    if estimate > bound:
+        raise WorkLimitError(f"this run would cost {estimate:.3g} node-steps ({what}), above the limit of {bound:.3g} "
+                             f"(about {bound / 3e7 / 60:.0f} min with numba): book real cycles with cycles or "
+                             "cycles_per_period instead of simulating them, take a coarser mesh_resolution, or raise "
+                             "the limit (work_limit= in Python, --max-work on the command line) if you mean it")

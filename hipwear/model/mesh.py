@@ -18,6 +18,14 @@ from numpy.typing import NDArray
 from .frames import cup_frame
 
 
+def mesh_size(resolution: float, coverage: float = math.pi / 2) -> int:
+    """The nodes CupMesh.build will make, without making them (for work estimates)."""
+    n_bands = max(1, math.ceil(coverage / resolution - 1e-9))
+    dtheta = coverage / n_bands
+    return sum(max(3, round(2 * math.pi * math.sin(0.5 * (j * dtheta + (j + 1) * dtheta)) / dtheta))
+               for j in range(n_bands))
+
+
 def _rotate(local: NDArray, frame: NDArray) -> NDArray:
     """local @ frame.T, each component summed in index order (as fmu_src/native/mesh.c: a BLAS
     product may reorder or fuse the sums, and the native runtime's mesh must be the same)."""

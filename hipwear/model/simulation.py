@@ -24,8 +24,14 @@ from .activity import Activity
 from ..citations import formatted
 from ..errors import ContactRangeError, HipwearWarning, ParameterError
 from .longterm import WORN_CONTACT
-from .mesh import CupMesh
+from .contact.registry import contact_model_names, get_contact_model_class
+from .limits import FIELD_SOLVE_ITERATIONS, check_run_work
+from .mesh import CupMesh, mesh_size
 from .parameters import Parameters
+
+
+#: the declared default of cycle_period [s]: a value left there is taken to mean "the activity's"
+DEFAULT_PERIOD = Parameters().cycle_period
 
 
 @dataclass
@@ -144,12 +150,14 @@ def _cycle_messages(cyc: CycleResult, name: str, field: bool, rim_pressure: str 
 def simulate(activity: Activity, params: Parameters | None = None, *, cycles: float = 1.0,
              steps_per_cycle: int | None = None, cycles_simulated: int = 1, laws: Sequence[str] | None = None,
              cycles_per_period: float = 1.0, progress: Callable[[int, int], None] | None = None,
-             mesh: CupMesh | None = None, geometry_law: str | None = None) -> Result:
+             mesh: CupMesh | None = None, geometry_law: str | None = None, work_limit: float | None = None) -> Result:
     """Run `cycles_simulated` cycles of `activity` and report them scaled to `cycles` cycles.
 
     Args:
         activity: boundary conditions; mirrored automatically if its side differs from params.side.
-        params: model parameters; params.cycle_period must equal the activity's period.
+        params: model parameters. A cycle_period left at its default (1 s) becomes the activity's
+            period, as on the command line, in TOML and in run_fmu; another that differs from it is
+            refused (an activity is one cycle).
         cycles: real cycles the totals stand for (e.g. 1e6 for one Mc).
         steps_per_cycle: equal steps per cycle (default: the activity's own uniform samples).
         cycles_simulated: cycles run through the accumulator (>= 1).
@@ -157,8 +165,12 @@ def simulate(activity: Activity, params: Parameters | None = None, *, cycles: fl
         cycles_per_period: passed to the accumulator (scales `accumulated`).
         progress: called as progress(step_done, steps_total).
         geometry_law: the law that shapes the worn surface (see WearAccumulator).
+        work_limit: node-steps the run may cost (default hipwear.model.limits.MAX_RUN_NODE_STEPS);
+            a run that would cost more is refused before any work, with the estimate.
     """
     params = params or Parameters()
+    if params.cycle_period == DEFAULT_PERIOD and not math.isclose(params.cycle_period, activity.period, rel_tol=1e-9):
+        params = params.replace(cycle_period=activity.period)
     if not math.isclose(params.cycle_period, activity.period, rel_tol=1e-9):
         raise ParameterError("cycle_period", params.cycle_period,
                              f"the activity's period, {activity.period!r} s (set cycle_period to it)", "s")
@@ -177,6 +189,12 @@ def simulate(activity: Activity, params: Parameters | None = None, *, cycles: fl
     times, loads, omegas = act.samples(steps_per_cycle)
     dts = np.diff(np.append(times, times[0] + act.period))
     total = len(times) * int(cycles_simulated)
+    nodes = mesh.size if mesh is not None else mesh_size(params.mesh_resolution, params.cup_coverage)
+    field = get_contact_model_class(params.contact_model).field if params.contact_model in contact_model_names() \
+        else False
+    per_step = nodes * (1 + (FIELD_SOLVE_ITERATIONS + 1 if field else 0))
+    check_run_work(float(total) * per_step, work_limit, f"{nodes} nodes x {len(times)} steps x {int(cycles_simulated)} "
+                   f"simulated cycles{' x a worn-surface solve' if field else ''}")
     mesh = mesh or CupMesh.for_parameters(params)
     acc = WearAccumulator(params, laws=laws, cycles_per_period=cycles_per_period, mesh=mesh, geometry_law=geometry_law,
                           expected_node_steps=float(total) * mesh.size)
@@ -224,7 +242,7 @@ def simulate(activity: Activity, params: Parameters | None = None, *, cycles: fl
 def simulate_long_term(activity: Activity, params: Parameters | None = None, *, cycles: float = 10e6,
                        update_every: float = 0.25e6, geometry_law: str = "liu_cross_shear",
                        steps_per_cycle: int | None = None, progress: Callable[[int, int], None] | None = None,
-                       notes: list | None = None) -> Result:
+                       notes: list | None = None, work_limit: float | None = None) -> Result:
     """Wear over `cycles` real cycles with the geometry updated every `update_every` cycles.
 
     The interval is shortened, if needed, to divide `cycles` evenly. A contact model that cannot
@@ -243,7 +261,7 @@ def simulate_long_term(activity: Activity, params: Parameters | None = None, *, 
                     f"using '{WORN_CONTACT}'")
     prm = params.replace(contact_model=WORN_CONTACT, update_interval=interval, cycle_period=activity.period)
     res = simulate(activity, prm, cycles=cycles, steps_per_cycle=steps_per_cycle, cycles_simulated=n,
-                   cycles_per_period=interval, progress=progress, geometry_law=geometry_law)
+                   cycles_per_period=interval, progress=progress, geometry_law=geometry_law, work_limit=work_limit)
     res.warnings = said + res.warnings
     if notes is not None:
         notes.extend(said)

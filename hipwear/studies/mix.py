@@ -37,7 +37,8 @@ from ..io.activities import load_activity
 from ..citations import check_keys, collect, formatted
 from ..io.data import mix_path, shipped_mixes
 from ..errors import HipwearError, HipwearWarning, ParameterError
-from ..model.mesh import CupMesh
+from ..model.limits import FIELD_SOLVE_ITERATIONS, check_run_work
+from ..model.mesh import CupMesh, mesh_size
 from ..model.parameters import Parameters
 from ..io.config import read_toml
 from ..model.simulation import Result, simulate
@@ -142,13 +143,14 @@ def _activities(mix: Mix) -> dict[str, Activity]:
 
 def simulate_mix(mix: Mix, params: Parameters | None = None, *, years: float = 1.0,
                  update_every_years: float | None = None, steps_per_cycle: int | None = None,
-                 geometry_law: str = "liu_cross_shear") -> MixResult:
+                 geometry_law: str = "liu_cross_shear", work_limit: float | None = None) -> MixResult:
     """Wear of `mix` over `years` years (section docstring). Each activity runs with its own period
     (cycle_period is set to it); everything else is `params`."""
     params = params or Parameters()
     if isinstance(years, bool) or not (isinstance(years, (int, float)) and 0 < years <= 1e3):
         raise ParameterError("years", years, "a number of years in (0, 1000]")
     acts = _activities(mix)
+    _check_mix_work(acts, params, years, update_every_years, steps_per_cycle, work_limit)
     mesh = CupMesh.for_parameters(params)
     if update_every_years is not None:
         return _mix_long_term(mix, acts, params, mesh, float(years), float(update_every_years), steps_per_cycle,
@@ -180,6 +182,21 @@ def _say_worn_through(res: MixResult) -> None:
                f"for {', '.join(through)} within {res.years:g} years")
         warnings.warn(msg, HipwearWarning, stacklevel=3)
         res.warnings.append(msg)
+
+
+def _check_mix_work(acts: dict, params: Parameters, years: float, every: float | None, steps: int | None,
+                    limit: float | None) -> None:
+    """The mix's work, estimated before any (every activity's cycle in each update interval), against
+    the one run bound of hipwear.model.limits."""
+    if every is not None and not (isinstance(every, (int, float)) and math.isfinite(every) and 0 < every <= years):
+        raise ParameterError("update_every_years", every, f"(0, years = {years:g}]", "years")
+    intervals = 1 if every is None else math.ceil(years / every - 1e-9)
+    nodes = mesh_size(params.mesh_resolution, params.cup_coverage)
+    per_cycle = sum(len(a.samples(steps)[0]) for a in acts.values())
+    field = 1 + (FIELD_SOLVE_ITERATIONS + 1 if every is not None else 0)
+    check_run_work(float(intervals) * per_cycle * nodes * field, limit,
+                   f"{intervals} update interval(s) x {per_cycle} steps of the mix's cycles x {nodes} nodes"
+                   + (" x a worn-surface solve" if every is not None else ""))
 
 
 def _mix_long_term(mix: Mix, acts: dict[str, Activity], params: Parameters, mesh: CupMesh, years: float,

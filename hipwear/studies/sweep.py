@@ -41,6 +41,7 @@ import hashlib
 import json
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -59,6 +60,10 @@ def case_id(case: dict) -> str:
     return hashlib.sha1(json.dumps(case, sort_keys=True, default=repr).encode()).hexdigest()[:16]
 
 
+#: the key of a result row that carries the case's warnings back from its worker (not a CSV column)
+WARNINGS = "_warnings"
+
+
 def run_case(task: dict) -> dict:
     """Run one case (a plain function, so Dask can ship it): returns its result row."""
     from ..io.activities import load_activity
@@ -72,10 +77,12 @@ def run_case(task: dict) -> dict:
     prm_map = dict(task["base_parameters"])
     prm_map.update({k: v for k, v in case.items() if k not in EXTRA_NAMES})
     prm_map.setdefault("cycle_period", act.period)
-    res = simulate(act, Parameters.from_mapping(prm_map), cycles=float(base.get("cycles", 1e6)),
-                   steps_per_cycle=base.get("steps_per_cycle"))
+    with warnings.catch_warnings():   # the run's warnings travel back with its row, said once by the client
+        warnings.simplefilter("ignore")
+        res = simulate(act, Parameters.from_mapping(prm_map), cycles=float(base.get("cycles", 1e6)),
+                       steps_per_cycle=base.get("steps_per_cycle"))
     s = res.summary()
-    row = {"case_index": task["index"], "case_id": task["id"]}
+    row = {"case_index": task["index"], "case_id": task["id"], WARNINGS: list(res.warnings)}
     row.update({f"vary_{k}": v for k, v in case.items()})
     for law in BUILTIN_LAWS:
         row[f"wear_depth_max_m_{law}"] = s["laws"][law]["wear_depth_max_m"]
@@ -176,7 +183,7 @@ class _Writer:
             self.fh.flush()
 
     def write(self, row: dict) -> None:
-        self.w.writerow({k: _cell(v) for k, v in row.items()})
+        self.w.writerow({k: _cell(v) for k, v in row.items() if k != WARNINGS})
         self.fh.flush()
 
     def close(self) -> None:
@@ -234,10 +241,13 @@ def run_sweep(path: str | Path, output: str | Path = "out/sweep", scheduler: str
         + f", {len(done)} already in {results_path}, {len(todo)} to run")
     computed = 0
     bar = (lambda done, total: None) if quiet else Progress(unit="cases")   # a bar on a terminal only
+    notes: list[str] = []   # the cases' warnings, gathered from the workers
     try:
         if scheduler == "serial":
             for t in todo:
-                writer.write(run_case(t))
+                row = run_case(t)
+                notes.extend(row.get(WARNINGS, []))
+                writer.write(row)
                 computed += 1
                 bar(computed, len(todo))
         elif todo:
@@ -260,6 +270,7 @@ def run_sweep(path: str | Path, output: str | Path = "out/sweep", scheduler: str
                     if row["case_id"] in seen:  # defensive: a result is taken once
                         continue
                     seen.add(row["case_id"])
+                    notes.extend(row.get(WARNINGS, []))
                     writer.write(row)
                     computed += 1
                     bar(computed, len(todo))
@@ -273,7 +284,8 @@ def run_sweep(path: str | Path, output: str | Path = "out/sweep", scheduler: str
         writer.close()
     rows = sorted(read_results(results_path, fields), key=lambda r: int(r["case_index"]))
     summary = {"results": rows, "computed": computed, "skipped": len(done), "seconds": time.perf_counter() - t0,
-               "path": results_path, "repeated": dup}
+               "path": results_path, "repeated": dup,
+               "warnings": {text: notes.count(text) for text in dict.fromkeys(notes)}}
     if sweep.method in ("sobol", "morris") and len(rows) == len(unique):
         by_id = {r["case_id"]: r for r in rows}
         summary["sensitivity"] = sensitivity(sweep, cases, [by_id[t["id"]] for t in tasks], out)

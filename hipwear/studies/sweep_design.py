@@ -19,7 +19,7 @@ from ..model.activity import MAX_STEPS_PER_CYCLE
 from ..errors import HipwearError, SweepError
 from ..model.laws import BUILTIN_LAWS
 from ..model.parameters import BOOLEAN_PARAMETERS, STRING_PARAMETERS, Parameters, names as parameter_names
-from ..io.config import read_toml
+from ..io.config import angles_in_radians, read_toml
 
 
 EXTRA_NAMES = ("load_scale", "activity")
@@ -143,6 +143,7 @@ def _check_base(p: Path, base: dict) -> dict:
                              f"[2, {MAX_STEPS_PER_CYCLE}]")
         base["steps_per_cycle"] = int(spc)
     try:
+        base_params = angles_in_radians(base_params, f"{p} [base.parameters]")
         Parameters.from_mapping(dict(base_params))
     except HipwearError as exc:
         raise SweepError(f"{p}: [base.parameters]: {exc}") from None

@@ -13,10 +13,11 @@ of radius r_c gives, exactly,
 
 (substitute s = sin psi in the integral of p cos psi dA), so c follows from p_max and psi_max.
 
-Rim: pressure is evaluated only on the cup's mesh. Where the patch reaches the rim, the part of
-the pressure field that falls outside the cup is dropped, not redistributed: the discrete
-resultant then falls short of the load, and the accumulator reports the difference as the load
-the rim would have to carry (edge loading).
+Rim: pressure is evaluated only on the cup's mesh. Where the patch reaches the rim, the rim rule of
+hipwear.model.step.rim_rule applies: with rim_pressure = "rescale" (the default) the pressure on the
+cup is scaled so that it carries the whole load along its direction; with "drop" the part beyond
+the rim is lost and the resultant falls short. Either way the accumulator reports the load the cut
+patch lacked (edge loading).
 """
 from __future__ import annotations
 

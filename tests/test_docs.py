@@ -1,0 +1,85 @@
+"""The docs agree with the code (#24): every link resolves, every command and module named exists,
+the generated pages are what the code generates now, and no page states a rim rule other than the
+default's."""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from hipwear.cli import parser
+from hipwear.cli.reference import COMMANDS, GUIDE, commands_markdown, guide_with_table
+
+ROOT = Path(__file__).resolve().parent.parent
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+
+
+def _commands() -> set[str]:
+    import argparse
+    for a in parser()._actions:
+        if isinstance(a, argparse._SubParsersAction):
+            return set(a.choices)
+    return set()
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)
+def test_every_relative_link_resolves(page):
+    text = page.read_text(encoding="utf-8")
+    for target in re.findall(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", text):
+        if "://" in target:
+            continue
+        assert (page.parent / target).exists(), f"{page.name}: link to {target} does not resolve"
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)
+def test_every_command_and_module_named_exists(page):
+    import importlib.util
+    text = page.read_text(encoding="utf-8")
+    known = _commands()
+    code = re.findall(r"```.*?```", text, re.S) + re.findall(r"`[^`\n]+`", text)   # commands live in code
+    for cmd in re.findall(r"(?:^|[\s/`])hipwear ([a-z][a-z-]+)", "\n".join(code), re.M):
+        if cmd == "as":   # import hipwear as hw
+            continue
+        assert cmd in known, f"{page.name}: `hipwear {cmd}` is not a command (known: {sorted(known)})"
+    for mod in re.findall(r"python -m ([a-z_][a-z_.]*)", text):
+        assert importlib.util.find_spec(mod) is not None, f"{page.name}: python -m {mod}: no such module"
+
+
+def test_the_command_reference_is_what_the_parsers_say():
+    assert COMMANDS.read_text(encoding="utf-8") == commands_markdown(), \
+        "docs/commands.md is stale: python -m hipwear.cli.reference --write"
+
+
+def test_the_parameter_table_is_what_the_declarations_say():
+    text = GUIDE.read_text(encoding="utf-8")
+    assert text == guide_with_table(text), "the parameter table is stale: python -m hipwear.cli.reference --write"
+
+
+def test_every_command_has_an_example_in_its_help():
+    import argparse
+    for a in parser()._actions:
+        if isinstance(a, argparse._SubParsersAction):
+            for name, sp in a.choices.items():
+                assert sp.epilog and sp.epilog.startswith(f"example: hipwear {name}"), name
+
+
+#: statements that would describe dropping the pressure beyond the rim as what hipwear does
+DROPPED_AS_DEFAULT = re.compile(r"(is \*\*dropped|dropped, not\s+redistributed|hipwear drops|part of the load is not "
+                                r"carried)", re.I)
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)
+def test_no_page_contradicts_the_default_rim_rule(page):
+    from hipwear.model.parameters import Parameters
+    assert Parameters().rim_pressure == "rescale"
+    text = page.read_text(encoding="utf-8")
+    bad = DROPPED_AS_DEFAULT.findall(text)
+    assert not bad, f"{page.name} says {bad[0]!r}, but the default rim rule rescales"
+
+
+def test_no_description_contradicts_the_default_rim_rule():
+    from hipwear.fmi.variables import all_variables
+    from hipwear.model.parameters import DESCRIPTIONS
+    for text in [v.description for v in all_variables()] + list(DESCRIPTIONS.values()):
+        assert not DROPPED_AS_DEFAULT.search(text), text
