@@ -132,3 +132,18 @@ def test_the_fmu_build_imports_modules_that_exist(path):
             elif target in MODULES and layer(target) > RANK["fmi"]:
                 missing.append((target, node.lineno))
     assert missing == []
+
+
+def test_a_plain_install_carries_every_package_and_the_c_sources():
+    """pip install . (not -e) installs what pyproject.toml lists: every package of hipwear/ and the
+    C sources the FMU build compiles must be there."""
+    import tomllib
+    cfg = tomllib.loads((PKG.parent / "pyproject.toml").read_text(encoding="utf-8"))["tool"]["setuptools"]
+    listed = set(cfg["packages"])
+    packages = {module_name(p) for p in PKG.rglob("__init__.py")}
+    assert packages <= listed, sorted(packages - listed)
+    data = cfg["package-data"]["hipwear.fmu_src"]
+    for folder in ("native", "runtime"):
+        for ext in ("c", "h"):
+            if list((FMU_SRC / folder).glob(f"*.{ext}")):
+                assert f"{folder}/*.{ext}" in data, (folder, ext)
