@@ -621,3 +621,80 @@ def test_angles_in_degrees_in_a_run_file(tmp_path, capsys):
     cfg.write_text('[parameters]\ncup_inclination = "45 degrees"\n')
     assert main(["run", "--activity", "iso14242-1", "--config", str(cfg)]) == 2
     assert "cup_inclination = '45 degrees'" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------ #23: files, identity by content, physics
+def test_a_mix_resolves_its_activities_against_its_own_folder(tmp_path, monkeypatch, capsys):
+    """A same-named file in the working folder is not the one the mix means (V was 18 % off)."""
+    from hipwear.studies.mix import load_mix
+    mixdir = tmp_path / "mixes"
+    mixdir.mkdir()
+    act = hw.load_activity("iso14242-1")
+    from hipwear.io.activities import save_activity
+    save_activity(act, mixdir / "walk.csv")
+    save_activity(act.scaled_load(0.5), tmp_path / "walk.csv")   # a decoy beside the working folder
+    (mixdir / "m.toml").write_text('[mix]\n"walk.csv" = 1e6\n')
+    monkeypatch.chdir(tmp_path)
+    mix = load_mix(mixdir / "m.toml")
+    assert list(mix.events) == [str((mixdir / "walk.csv").resolve())]
+
+
+def test_a_resumed_sweep_whose_activity_was_edited_is_another_sweep(tmp_path):
+    from hipwear.io.activities import save_activity
+    from hipwear.studies.sweep import run_sweep
+    act = hw.load_activity("iso14242-1")
+    save_activity(act, tmp_path / "a.csv")
+    cfg = tmp_path / "s.toml"
+    cfg.write_text('[base]\nactivity = "a.csv"\n[base.parameters]\nmesh_resolution = "8 deg"\n'
+                   '[design]\nmethod = "grid"\n[vary.load_scale]\nvalues = [0.9, 1.1]\n')
+    run_sweep(cfg, tmp_path / "out", scheduler="serial", quiet=True)
+    save_activity(act.scaled_load(2.0), tmp_path / "a.csv")    # edited after the first run
+    with pytest.raises(hw.SweepError, match="holds the results of another sweep"):
+        run_sweep(cfg, tmp_path / "out", scheduler="serial", quiet=True)
+
+
+def test_two_sweeps_into_one_folder_at_once_are_refused(tmp_path):
+    from hipwear.studies.sweep import _lock_folder
+    held = _lock_folder(tmp_path / "out")
+    try:
+        with pytest.raises(hw.SweepError, match="being written by another sweep"):
+            _lock_folder(tmp_path / "out")
+    finally:
+        held.close()
+    _lock_folder(tmp_path / "out").close()   # free again once the first is done
+
+
+def test_repeated_case_rows_count_once(tmp_path):
+    from hipwear.studies.sweep import read_results
+    f = tmp_path / "results.csv"
+    f.write_text("case_index,case_id,x\n0,a,1\n1,b,2\n0,a,1\n")
+    assert [r["case_id"] for r in read_results(f)] == ["a", "b"]
+
+
+def test_a_calibration_with_negative_exponents_is_refused(tmp_path):
+    """A cup stiffer than physical calibrates to c < 0 rows: no run accepts such a table."""
+    from hipwear.io.tables import read_table, write_table
+    src = read_table(hw.io.data.models_dir() / "contact" / "default-implant.csv")
+    cols = {k: (src.units[k], v.copy()) for k, v in src.columns.items()}
+    cols["p_max"][1][5:] *= 100.0    # p_max two orders too high: c = pi r^2 p sin^2 / L - 1 >> 0 ...
+    cols["psi_max"][1][5:] *= 0.05   # ... and the patch 20 times narrower: c < 0
+    bad = tmp_path / "stiff.csv"
+    write_table(bad, cols, src.meta)
+    with pytest.raises(hw.CalibrationError, match="shape exponent c = .* < 0"):
+        hw.WearAccumulator(hw.Parameters(contact_model=str(bad)))
+
+
+def test_a_one_pascal_cup_is_refused_naming_the_modulus(iso):
+    with pytest.raises(hw.ContactRangeError, match=r"cup_youngs_modulus = 1 Pa is too soft"):
+        hw.simulate(iso, hw.Parameters(contact_model="elastic_foundation", cup_youngs_modulus=1.0))
+
+
+def test_creep_outside_a_long_term_run_is_said(iso):
+    res = hw.simulate(iso, hw.Parameters(creep=True))
+    assert any("creep = true without a geometry update" in w for w in res.warnings)
+
+
+def test_export_figures_take_the_maps_files_own_cycle_count(tmp_path):
+    from hipwear.io.output import maps_cycles
+    assert main(["run", "--activity", "iso14242-1", "--cycles", "5e6", "--maps", str(tmp_path / "m.csv")]) == 0
+    assert maps_cycles(tmp_path / "m.csv") == 5e6

@@ -104,6 +104,7 @@ int hw_make_contact_model(hw_contact *c, const hw_params *p, char *err) {
     c->clearance = p->radial_clearance;
     c->thickness = p->cup_thickness;
     c->modulus = constrained_modulus(p->cup_youngs_modulus, p->cup_poisson_ratio);
+    c->youngs = p->cup_youngs_modulus;
     const char *name = p->contact_model;
     size_t len = strlen(name);
     if (strcmp(name, "fitted") == 0 || (len > 4 && strcmp(name + len - 4, ".csv") == 0)) {
@@ -179,7 +180,7 @@ static double loglog(const hw_contact *c, double x, const double *ln_y) {
 }
 
 /* ElasticFoundation.compression: delta = e - cl, the root of 2 d^3 + (3 cl - 6 G) d^2 - 12 G cl d -
- * 6 G cl^2 = 0 in [2 G, cl / 2 + 3 G], by Brent's method with scipy.optimize.brentq's tolerances
+ * 6 G cl^2 = 0 in [2 G, 3 G + 2 cl], by Brent's method with scipy.optimize.brentq's tolerances
  * (xtol 1e-300, rtol 4 eps) and steps */
 static double ef_cubic(double d, double cl, double g) {
     return 2.0 * pow(d, 3.0) + (3.0 * cl - 6.0 * g) * pow(d, 2.0) - 12.0 * g * cl * d - 6.0 * g * pow(cl, 2.0);
@@ -188,7 +189,7 @@ static double ef_cubic(double d, double cl, double g) {
 double hw_elastic_foundation_compression(const hw_contact *c, double load) {
     double cl = c->clearance;
     double g = load * c->thickness / (2.0 * HW_PI * pow(c->cup_radius, 2.0) * c->modulus);
-    double lo = 2.0 * g, hi = 0.5 * cl + 3.0 * g;
+    double lo = 2.0 * g, hi = 3.0 * g + 2.0 * cl;
     if (ef_cubic(lo, cl, g) >= 0.0) return lo;
     const double xtol = 1e-300, rtol = 4 * 2.220446049250313e-16;
     double xpre = lo, xcur = hi, xblk = 0.0, fblk = 0.0, spre = 0.0, scur = 0.0;
@@ -274,6 +275,12 @@ int hw_contact_patch(const hw_contact *c, double load, hw_patch *out, char *err)
     }
     /* elastic foundation (and the worn model's unworn patch) */
     double d = hw_elastic_foundation_compression(c, load), e = c->clearance + d;
+    if (d >= c->thickness) {
+        snprintf(err, HW_MSG, "load = %g N compresses the cup by %.4g m, more than its thickness %g m: outside the "
+                 "elastic-foundation model (cup_youngs_modulus = %g Pa is too soft for this load)", load, d,
+                 c->thickness, c->youngs);
+        return -1;
+    }
     out->p_max = c->modulus * d / c->thickness;
     out->psi_max = 2.0 * asin(sqrt(d / (2.0 * e)));   /* cos psi_max = cl / e, without 1 - cl / e */
     out->exponent = equilibrium_exponent(load, out->p_max, out->psi_max, c->cup_radius);
@@ -408,7 +415,14 @@ int hw_worn_solve_field(const hw_contact *c, const double load[3], const hw_mesh
     if (guess) {
         memcpy(e, guess, sizeof(double) * 3);
     } else {
-        double ecc = c->clearance + hw_elastic_foundation_compression(c, f);
+        double d = hw_elastic_foundation_compression(c, f);
+        if (d >= c->thickness) {
+            snprintf(err, HW_MSG, "load = %g N compresses the cup by %.4g m, more than its thickness %g m: outside the "
+                     "elastic-foundation model (cup_youngs_modulus = %g Pa is too soft for this load)", f, d,
+                     c->thickness, c->youngs);
+            return -1;
+        }
+        double ecc = c->clearance + d;
         for (int k = 0; k < 3; k++) e[k] = ecc * (load[k] / f);
     }
     int converged = 0;

@@ -59,7 +59,7 @@ typedef struct {
 
 typedef struct {
     int kind, shape, field;
-    double cup_radius, clearance, thickness, modulus;       /* modulus: constrained K [Pa] */
+    double cup_radius, clearance, thickness, modulus, youngs; /* modulus: constrained K [Pa] */
     double effective_radius, effective_modulus, load_limit; /* hertz */
     const hw_table *table;                                  /* fitted */
     double *ln_load, *ln_p, *ln_psi;

@@ -157,8 +157,9 @@ def parser() -> argparse.ArgumentParser:
     e = _command(sub, "export", "a maps CSV (run --maps, or the FMU's result_file) to VTK and PNG")
     e.add_argument("--maps", required=True, help="maps CSV")
     e.add_argument("--config", help="the run's configuration TOML (its mesh must match the file)")
-    e.add_argument("--cycles", type=_positive, default=1e6,
-                   help="cycles the file's wear depths stand for (default 1e6)")
+    e.add_argument("--cycles", type=_positive,
+                   help="cycles the file's wear depths stand for (default: the file's own count: 'cycles', or "
+                        "cycles_completed x cycles_per_period of an FMU's result_file)")
     e.add_argument("--vtk", help="VTK file to write (ParaView)")
     e.add_argument("--figures", help="folder for the PNG figures")
     e.set_defaults(func=cmd_export)

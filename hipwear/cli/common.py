@@ -7,6 +7,7 @@ from ..io.activities import load_activity
 from ..errors import ParameterError
 from ..model.parameters import Parameters
 from ..io.config import angles_in_radians, read_toml
+from ..io.files import resolve_in
 
 
 def _count(text: str) -> int:
@@ -31,16 +32,33 @@ def _positive(text: str) -> float:
     return value
 
 
+#: the options that name files a command reads (an output may never be one of them)
+INPUT_OPTIONS = ("activity", "config", "mix", "reaction", "coordinates", "calibration", "fmu_input", "maps_input")
+
+
 def _check_outputs(args, files: tuple[str, ...] = (), folders: tuple[str, ...] = ()) -> None:
     """Refuse, before any work, outputs that cannot be written (a folder given for a file, a file
-    for a folder, a parent that is a file or not writable)."""
-    from ..io.files import output_file, output_folder
+    for a folder, a parent that is a file or not writable), two outputs of the run on one path, and
+    an output that names a file the command reads (io.files.distinct_outputs)."""
+    from ..io.files import distinct_outputs, output_file, output_folder
+    outputs = {}
     for name in files:
-        if getattr(args, name, None):
-            output_file(getattr(args, name), "--" + name.replace("_", "-"))
+        value = getattr(args, name, None)
+        if value and value != "-":
+            output_file(value, "--" + name.replace("_", "-"))
+            outputs["--" + name.replace("_", "-")] = value
     for name in folders:
         if getattr(args, name, None):
             output_folder(getattr(args, name), "--" + name.replace("_", "-"))
+    inputs = {}
+    for name in INPUT_OPTIONS:
+        value = getattr(args, name, None)
+        for v in (value if isinstance(value, list) else [value]):
+            if isinstance(v, str) and v:
+                inputs["--" + name.replace("_", "-")] = v
+    if getattr(args, "func", None) is not None and args.func.__name__ == "cmd_export":
+        inputs["--maps"] = args.maps   # export reads its maps
+    distinct_outputs(outputs, inputs)
 
 
 def _config(path: str | None) -> tuple[dict, dict]:
@@ -51,6 +69,8 @@ def _config(path: str | None) -> tuple[dict, dict]:
     if not isinstance(params, dict):
         raise ParameterError("parameters", params, f"a [parameters] table in {path}")
     params = angles_in_radians(params, path)
+    if isinstance(params.get("contact_model"), str) and params["contact_model"].endswith(".csv"):
+        params["contact_model"] = resolve_in(params["contact_model"], path)   # paths in a file: against the file
     top = {k: v for k, v in data.items() if k != "parameters"}
     for key, value in top.items():
         if key not in TOP_KEYS:
@@ -73,6 +93,8 @@ def _config(path: str | None) -> tuple[dict, dict]:
             raise ParameterError(key, value, f"{want} (in {path})")
         if kind is int:
             top[key] = int(value)
+        if key == "activity":
+            top[key] = resolve_in(value, path)
     return params, top
 
 

@@ -42,7 +42,7 @@ def cmd_make_activity(args) -> int:
 
 def cmd_export(args) -> int:
     """Maps CSV (from `run --maps` or HipWear.fmu's result_file) to VTK for ParaView and PNG figures."""
-    from ..io.output import read_maps, write_vtk
+    from ..io.output import maps_cycles, read_maps, write_vtk
     from ..studies.plots import figures_from_maps
     if not (args.vtk or args.figures):
         raise ParameterError("--maps", args.maps, "given with --vtk F and/or --figures DIR (there is nothing "
@@ -56,7 +56,8 @@ def cmd_export(args) -> int:
     if args.vtk:
         print(f"wrote {write_vtk(maps, args.vtk)}")
     if args.figures:
-        for p in figures_from_maps(args.maps, params, args.figures, per_mc=1e6 / args.cycles):
+        cycles = args.cycles if args.cycles is not None else maps_cycles(args.maps)
+        for p in figures_from_maps(args.maps, params, args.figures, per_mc=1e6 / cycles):
             print(f"wrote {p}")
     return 0
 

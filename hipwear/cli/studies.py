@@ -14,7 +14,7 @@ def _study(name, make_cases, args, laws=None, default_activity: str = STUDY_ACTI
     activity, params, _ = _setup(args, default_activity)
     _check_outputs(args, folders=("output",))
     cases = make_cases(activity, params)
-    results = studies.run_cases(cases, laws=laws)
+    results = studies.run_cases(cases, laws=laws, quiet=NOTES.level == 0)
     out = Path(args.output)
     table = studies.report(name, cases, results, out, maps=not args.no_maps)
     print(studies.format_table(table))
@@ -77,14 +77,17 @@ def cmd_daily_life(args) -> int:
     per_year = {law: 1e3 * res.wear_depth(law) / res.years for law in res.laws}
     wear_maps_figure(res.mesh, per_year, out / "daily-life_wear_maps.png", common_scale=False,
                      unit_label="h [mm/year]", title=f"mix {Path(args.mix).name}")
-    labels, h, v = [], [], []
+    labels, h, v, groups = [], [], [], []
     for name in res.mix.events:
         for law in res.laws:
-            labels.append(f"{name}: {law}")
+            labels.append(law)
+            groups.append(Path(name).stem)
             d = res.depth[name][law] / res.years
             h.append(1e3 * float(d.max()))
             v.append(1e9 * float(d @ res.mesh.area))
-    bars_figure(labels, h, v, out / "daily-life_bars.png", title="wear per year by activity", per="year")
+    bars_figure(labels, h, v, out / "daily-life_bars.png", title="wear per year by activity", per="year",
+                cases=groups, reference_lines=[(1e3 * r.rate, f"clinical {1e3 * r.rate:.2f} mm/year [{r.key}]")
+                                               for r in CONVENTIONAL_UHMWPE_RATES])
     print("published clinical penetration rates of conventional UHMWPE (radiographic: penetration holds creep "
           "as well as wear; see each method):")
     for rate in CONVENTIONAL_UHMWPE_RATES:

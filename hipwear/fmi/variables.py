@@ -137,3 +137,18 @@ def all_variables() -> tuple[Variable, ...]:
 
 INPUT_NAMES: tuple[str, ...] = tuple(v.name for v in inputs())
 OUTPUT_NAMES: tuple[str, ...] = tuple(v.name for v in outputs())
+
+
+def gait_driver_variables() -> tuple[Variable, ...]:
+    """GaitDriver.fmu's variables, declared once (the Python slave, the native runtime and both
+    modelDescriptions read them): three parameters and the six inputs of HipWear.fmu as outputs."""
+    out = [Variable("activity", "String", "parameter", "", "shipped activity name, or the file name of an activity "
+                    "CSV embedded at build time (the python runtime also reads a CSV path)", start="iso14242-1"),
+           Variable("side", "String", "parameter", "", "'' keeps the activity's side; 'left' or 'right' mirrors it to "
+                    "that hip", start=""),
+           Variable("load_scale", "Real", "parameter", "1", "factor on the load (body-weight scaling) [-]", 0.0,
+                    start=1.0)]
+    for v in inputs():
+        out.append(Variable(v.name, "Real", "output", v.unit, f"activity {v.name}, pelvis frame [{v.unit}], linear "
+                            "between samples and periodic"))
+    return tuple(out)

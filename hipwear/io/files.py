@@ -119,3 +119,31 @@ def atomic_write(path: str | Path) -> Iterator[Path]:
     finally:
         if t.exists():
             t.unlink()
+
+
+def distinct_outputs(outputs: dict[str, str], inputs: dict[str, str]) -> None:
+    """Two outputs of one run never share a path, and an output never names a file the run reads
+    (both compared as the files they resolve to); ParameterError names both options otherwise."""
+    seen: dict[str, str] = {}
+    for option, value in outputs.items():
+        real = os.path.realpath(value)
+        if real in seen:
+            raise ParameterError(option, value, f"a path of its own ({seen[real]} writes {value} already: one "
+                                 "of the two would be lost)")
+        seen[real] = option
+    for option, value in inputs.items():
+        if not os.path.exists(value):
+            continue   # a shipped name, not a path
+        real = os.path.realpath(value)
+        if real in seen:
+            raise ParameterError(seen[real], value, f"a file that is not an input of this command ({option} "
+                                 "reads it; writing it would destroy the input)")
+
+
+def resolve_in(text: str, file: str | Path) -> str:
+    """A path written inside `file` (a mix, a run or sweep TOML) resolves against that file's folder,
+    everywhere alike; a shipped name (no suffix, no folder) and an absolute path stay as they are."""
+    q = Path(text)
+    if q.is_absolute() or (not q.suffix and len(q.parts) == 1):
+        return text
+    return str(Path(file).resolve().parent / q)

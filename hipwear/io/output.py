@@ -21,7 +21,7 @@ import numpy as np
 from ..citations import header_lines
 from ..errors import MapsError
 from .files import atomic_write
-from .tables import write_table
+from .tables import read_table, write_table
 
 
 def _jsonable(x):
@@ -76,6 +76,23 @@ def write_maps(result, path: str | Path) -> Path:
     return write_table(path, {k: ("", v) for k, v in cols.items()}, meta, units_in_header=False)
 
 
+def maps_cycles(path: str | Path) -> float:
+    """The real cycles a maps CSV's wear depths stand for, from its header: `cycles` (hipwear run
+    --maps) or cycles_completed x cycles_per_period (HipWear.fmu's result_file)."""
+    meta = read_table(Path(path), MapsError, allow_nan=True).meta
+    try:
+        if "cycles" in meta:
+            n = float(meta["cycles"])
+        else:
+            n = float(meta["cycles_completed"]) * float(meta.get("cycles_per_period", "1"))
+    except (KeyError, ValueError):
+        raise MapsError(f"{path}: the header states no cycle count (cycles, or cycles_completed and "
+                        "cycles_per_period): give --cycles") from None
+    if not (math.isfinite(n) and n > 0):
+        raise MapsError(f"{path}: the header's cycle count is {n!r}: give --cycles")
+    return n
+
+
 def surface_triangles(xc: np.ndarray, yc: np.ndarray) -> np.ndarray:
     """Triangles over the cup's nodes: Delaunay on the x_c - y_c projection, which is one-to-one on
     a cap of coverage <= 90 deg."""
@@ -107,7 +124,7 @@ MAP_COLUMNS = ("x_m", "y_m", "z_m", "xc_m", "yc_m", "area_m2", "in_contact", "cr
 def read_maps_table(path: str | Path):
     """The maps CSV as a `tables.Table`, checked: every map column and at least one wear column, and
     as many rows as its header's `nodes` says (a file cut short is refused)."""
-    from .tables import read_table
+
     tab = read_table(path, MapsError, allow_nan=True)
     missing = [c for c in MAP_COLUMNS if c not in tab.columns]
     if missing or not any(k.startswith("wear_depth_m_") for k in tab.columns):

@@ -219,6 +219,10 @@ def simulate(activity: Activity, params: Parameters | None = None, *, cycles: fl
     if acc.cycles_completed != int(cycles_simulated) or acc.last_cycle is None:
         raise RuntimeError(f"internal error: {acc.cycles_completed} cycles closed, {cycles_simulated} expected")
     messages = list(acc.notices) + ([stopped] if stopped else [])
+    if params.creep and not long_term:
+        messages.append("creep = true without a geometry update changes only the penetration outputs "
+                        "(penetration_creep, penetration_total): the worn surface, and so the wear, sees creep in "
+                        "long-term runs only (update_interval > 0, simulate_long_term, run --update-every)")
     cyc = acc.last_cycle
     messages += _cycle_messages(cyc, act.name, acc.field, params.rim_pressure)
     res = Result(params=params, activity=act, mesh=acc.mesh, cycle=cyc, cycles=float(cycles),

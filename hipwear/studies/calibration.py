@@ -78,6 +78,10 @@ def fe_calibration(params, loads: np.ndarray, spec=None, head: str = "rigid", pr
 def write_fe_table(path: Path, params, loads: np.ndarray, spec=None, head: str = "rigid", command: str = "",
                    progress: bool = True) -> Path:
     res, meta = fe_calibration(params, loads, spec, head, progress)
+    from ..model.contact.fitted import check_physical
+    keep = res["load"] > 0
+    check_physical(f"the calibration for {path}", res["load"][keep], res["p_max"][keep], res["psi_max"][keep],
+                   params.cup_radius)   # nothing unphysical is written
     meta.update({"command": command or "hipwear calibrate-contact", "date": datetime.date.today().isoformat()})
     return write_calibration(path, params, res, source=("axisymmetric finite-element contact model of the head pressed "
                                                          "along the cup axis into a hemispherical cup with fixed back, "

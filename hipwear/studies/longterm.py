@@ -47,8 +47,10 @@ def plot_history(res: Result, path: str | Path, law: str) -> Path:
     axes[1].set_ylabel("h_max [mm]")
     axes[2].plot(mc, 1e3 * cols["penetration_total"][1], label="total (wear + creep)")
     axes[2].plot(mc, 1e3 * cols["penetration_creep"][1], label="creep")
-    axes[2].plot(mc, 1e9 * cols["penetration_rate"][1], "--", label="rate [mm/Mc]")
     axes[2].set_ylabel(f"penetration, {law} [mm]")
+    rate = axes[2].twinx()   # the rate has its own unit, so its own axis
+    rate.plot(mc, 1e9 * cols["penetration_rate"][1], "--", color="tab:red", label="rate")
+    rate.set_ylabel("penetration rate [mm/Mc]", color="tab:red")
     for ax in axes:
         ax.set_xlabel("cycles [Mc]")
         ax.grid(alpha=0.3)

@@ -41,6 +41,7 @@ from ..model.limits import FIELD_SOLVE_ITERATIONS, check_run_work
 from ..model.mesh import CupMesh, mesh_size
 from ..model.parameters import Parameters
 from ..io.config import read_toml
+from ..io.files import resolve_in
 from ..model.simulation import Result, simulate
 
 MIX_KEYS = ("mix", "source", "references")
@@ -91,7 +92,7 @@ def load_mix(path: str | Path) -> Mix:
     if not (isinstance(refs, list) and all(isinstance(r, str) for r in refs)):
         raise ParameterError("references", refs, f"a list of reference keys (in {p})")
     try:
-        return Mix({str(k): v for k, v in table.items()}, source, tuple(refs))
+        return Mix({resolve_in(str(k), p): v for k, v in table.items()}, source, tuple(refs))
     except HipwearError as exc:
         raise ParameterError("mix", str(p), str(exc)) from None
 

@@ -65,6 +65,12 @@ def format_table(table: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def slug(label: str) -> str:
+    """A case label as a file name part: 'CS_s, sliding velocity' -> 'CS_s-sliding-velocity'."""
+    import re
+    return re.sub(r"[^0-9A-Za-z_.@+-]+", "-", label).strip("-") or "case"
+
+
 def report(name: str, cases: Sequence[Case], results: Sequence[Result], outdir: str | Path,
            maps: bool = True) -> list[dict]:
     """Write <name>.csv, <name>.json and the figures into outdir; return the table rows."""
@@ -91,12 +97,11 @@ def report(name: str, cases: Sequence[Case], results: Sequence[Result], outdir: 
         v_pct = [[100 * (r.wear_volume(x) / ref.wear_volume(x) - 1) for x in laws] for r in results[1:]]
         percent_difference_figure(cases[0].label, [c.label for c in cases[1:]], laws, h_pct, v_pct,
                                   outdir / f"{name}_percent.png", title=name)
-    labels = [f"{r['case']}: {r['law']}" if len(cases) > 1 else r["law"] for r in table]
-    bars_figure(labels, [r["h_max_mm_per_Mc"] for r in table], [r["V_mm3_per_Mc"] for r in table],
-                outdir / f"{name}_bars.png", title=name)
+    bars_figure([r["law"] for r in table], [r["h_max_mm_per_Mc"] for r in table], [r["V_mm3_per_Mc"] for r in table],
+                outdir / f"{name}_bars.png", title=name, cases=[r["case"] for r in table] if len(cases) > 1 else None)
     if maps:
-        for i, (case, res) in enumerate(zip(cases, results)):
-            tag = f"{name}_case{i}"
+        for case, res in zip(cases, results):
+            tag = f"{name}_{slug(case.label)}"
             contact_figure(res.mesh, res.cycle, outdir / f"{tag}_contact.png", make_contact_model(res.params),
                            title=case.label)
             depth = {law: 1e3 * res.wear_depth(law) for law in res.laws}

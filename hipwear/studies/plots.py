@@ -14,9 +14,33 @@ from matplotlib.figure import Figure
 from ..io.files import atomic_write
 
 
+_TRIANGULATIONS: dict = {}
+
+
 def _triangulation(mesh) -> mtri.Triangulation:
-    xc, yc = mesh.projected()
-    return mtri.Triangulation(1e3 * xc, 1e3 * yc)
+    """The Delaunay triangulation of the mesh's projection, made once per mesh and reused by every
+    map drawn on it (it is most of a map's cost)."""
+    key = (mesh.size, mesh.radius, mesh.coverage, mesh.frame.tobytes())
+    if key not in _TRIANGULATIONS:
+        xc, yc = mesh.projected()
+        _TRIANGULATIONS.clear()
+        _TRIANGULATIONS[key] = mtri.Triangulation(1e3 * xc, 1e3 * yc)
+    return _TRIANGULATIONS[key]
+
+
+_PELVIS = {0: ("anterior", "posterior"), 2: ("superior", "inferior")}
+
+
+def _direction(v, mesh) -> str:
+    """The pelvis direction a cup-frame axis points most towards (y is lateral for a left hip, +y
+    being the subject's left)."""
+    k = int(np.argmax(np.abs(v)))
+    pos = v[k] > 0
+    if k == 1:
+        left_hip = mesh.frame[1, 2] < 0   # the pole leans medially: towards -y for a left hip
+        lateral = pos if left_hip else not pos
+        return "lateral" if lateral else "medial"
+    return _PELVIS[k][0 if pos else 1]
 
 
 def _rim(ax, mesh) -> None:
@@ -24,21 +48,32 @@ def _rim(ax, mesh) -> None:
     r = 1e3 * mesh.radius * np.sin(mesh.coverage)
     ax.plot(r * np.cos(a), r * np.sin(a), "k-", lw=0.8)
     ax.set_aspect("equal")
-    ax.set_xlabel("x_c [mm]")
-    ax.set_ylabel("y_c [mm]")
+    ax.set_xlabel(f"x_c [mm] ({_direction(mesh.frame[:, 0], mesh)} \u2192)")
+    ax.set_ylabel(f"y_c [mm] ({_direction(mesh.frame[:, 1], mesh)} \u2192)")
 
 
-def _map(ax, tri, values, title, label, vmin=None, vmax=None, cmap="viridis"):
+def _levels(lo: float, hi: float):
+    """Round colour levels between lo and hi (ticks like 0.02, 0.04, not 0.01361)."""
+    from matplotlib.ticker import MaxNLocator
+    if not np.isfinite(hi) or hi <= lo:
+        hi = lo + (abs(lo) or 1.0) * 1e-6
+    lv = MaxNLocator(nbins=12).tick_values(lo, hi)
+    return lv[(lv >= lo - 1e-12 * abs(hi - lo)) | (lv == lv[0])]
+
+
+def _map(ax, tri, values, title, label, vmin=None, vmax=None, cmap="viridis", colorbar=True):
+    """A map on the cup; returns the artist (for one colour bar shared by several maps)."""
     v = np.where(np.isfinite(values), values, np.nan)
     mask = np.any(~np.isfinite(v[tri.triangles]), axis=1)
     t = mtri.Triangulation(tri.x, tri.y, tri.triangles, mask=mask)
     lo = np.nanmin(v) if vmin is None else vmin
     hi = np.nanmax(v) if vmax is None else vmax
-    if not np.isfinite(hi) or hi <= lo:
-        hi = lo + 1e-30
-    cs = ax.tricontourf(t, np.nan_to_num(v, nan=lo), levels=np.linspace(lo, hi, 21), cmap=cmap, extend="neither")
-    ax.figure.colorbar(cs, ax=ax, label=label, shrink=0.8)
+    levels = _levels(float(lo), float(hi))
+    cs = ax.tricontourf(t, np.nan_to_num(v, nan=lo), levels=levels, cmap=cmap, extend="neither")
+    if colorbar:
+        ax.figure.colorbar(cs, ax=ax, label=label, shrink=0.8)
     ax.set_title(title, fontsize=9)
+    return cs
 
 
 def contact_figure(mesh, cycle, path: str | Path, contact_model=None, title: str = "") -> Path:
@@ -79,27 +114,43 @@ def wear_maps_figure(mesh, depth_mm: dict[str, np.ndarray], path: str | Path, co
     rows = (n + cols - 1) // cols
     fig, axes = new_figure(rows, cols, figsize=(5 * cols, 4.3 * rows), squeeze=False)
     vmax = max(float(np.max(v)) for v in depth_mm.values()) if common_scale else None
+    cs = None
     for ax, (law, d) in zip(axes.flat, depth_mm.items()):
-        _map(ax, tri, d, law, unit_label, vmin=0.0, vmax=vmax, cmap="inferno")
+        cs = _map(ax, tri, d, law, unit_label, vmin=0.0, vmax=vmax, cmap="inferno", colorbar=not common_scale)
         _rim(ax, mesh)
     for ax in list(axes.flat)[n:]:
         ax.axis("off")
     fig.suptitle((title + " - " if title else "") + ("common scale" if common_scale else "own scale per law"),
                  fontsize=10)
     fig.tight_layout()
+    if common_scale and cs is not None:   # one colour bar for the one scale
+        fig.colorbar(cs, ax=list(axes.flat), label=unit_label, shrink=0.8)
     return save_figure(fig, path)
 
 
 def bars_figure(labels: Sequence[str], hmax_mm: Sequence[float], vol_mm3: Sequence[float], path: str | Path,
-                title: str = "", per: str = "Mc") -> Path:
-    """Bars of h_max [mm/Mc] and V [mm^3/Mc]."""
-    fig, axes = new_figure(1, 2, figsize=(max(8, 1.2 * len(labels) + 4), 4.6))
-    x = np.arange(len(labels))
+                title: str = "", per: str = "Mc", cases: Sequence[str] | None = None,
+                reference_lines: Sequence[tuple[float, str]] = ()) -> Path:
+    """Bars of h_max [mm/per] and V [mm^3/per] per law; with `cases` (one per value, in the same
+    order as labels), grouped: a group per law, a coloured bar per case, one legend. Reference
+    lines (value [mm/per], label) are drawn on the h_max panel (e.g. clinical rates)."""
+    laws = list(dict.fromkeys(labels))
+    groups = list(dict.fromkeys(cases)) if cases is not None else [""]
+    fig, axes = new_figure(1, 2, figsize=(max(8, 0.9 * len(laws) * max(1, len(groups) / 2) + 5), 4.8))
+    x = np.arange(len(laws))
+    w = 0.8 / len(groups)
     for ax, vals, lab in ((axes[0], hmax_mm, f"h_max [mm/{per}]"), (axes[1], vol_mm3, f"V [mm^3/{per}]")):
-        ax.bar(x, vals, color="tab:blue")
-        ax.set_xticks(x, labels, rotation=35, ha="right", fontsize=8)
+        for g, case in enumerate(groups):
+            ys = [v for v, lw, c in zip(vals, labels, cases or [""] * len(labels)) if c == case]
+            xs = [laws.index(lw) for lw, c in zip(labels, cases or [""] * len(labels)) if c == case]
+            ax.bar(np.array(xs) + (g - (len(groups) - 1) / 2) * w, ys, w, label=case or None)
+        ax.set_xticks(x, [law.replace("_", " ") for law in laws], rotation=30, ha="right", fontsize=8)
         ax.set_ylabel(lab)
         ax.grid(axis="y", alpha=0.3)
+    for k, (value, text) in enumerate(reference_lines):
+        axes[0].axhline(value, color=f"C{(k + 3) % 10}", ls="--", lw=1.0, label=text)
+    if cases is not None or reference_lines:
+        axes[0].legend(fontsize=7)
     if title:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()

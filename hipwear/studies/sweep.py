@@ -100,8 +100,31 @@ def sweep_identity(sweep: Sweep, fields: list[str]) -> dict:
     design = {"method": sweep.method, "samples": sweep.samples, "seed": sweep.seed, "outputs": sweep.outputs}
     if sweep.table is not None:
         design["table_sha1"] = hashlib.sha1(sweep.table.read_bytes()).hexdigest()
-    return {"format": "hipwear sweep 1", "hipwear_version": __version__, "base": sweep.base,
-            "base_parameters": sweep.base_parameters, "design": design, "vary": sweep.vary, "columns": fields}
+    return {"format": "hipwear sweep 2", "hipwear_version": __version__, "base": sweep.base,
+            "base_parameters": sweep.base_parameters, "design": design, "vary": sweep.vary, "columns": fields,
+            "files": files_read(sweep)}
+
+
+def files_read(sweep: Sweep) -> dict[str, str]:
+    """Every file the sweep's cases read (activities, calibration CSVs), by resolved path, with the
+    SHA-256 of its content: a resumed sweep whose inputs were edited since is another sweep."""
+    from ..io.data import activity_path
+    names: set[str] = set()
+    for key in ("activity",):
+        if isinstance(sweep.base.get(key), str):
+            names.add(sweep.base[key])
+    cm = sweep.base_parameters.get("contact_model")
+    if isinstance(cm, str) and cm.endswith(".csv"):
+        names.add(cm)
+    for name, spec in sweep.vary.items():
+        if name in ("activity", "contact_model") and isinstance(spec, dict):
+            names.update(v for v in spec.get("values", []) if isinstance(v, str))
+    out = {}
+    for n in sorted(names):
+        path = Path(n) if Path(n).suffix else activity_path(n)
+        if path.is_file():
+            out[str(path.resolve())] = hashlib.sha256(path.read_bytes()).hexdigest()
+    return out
 
 
 def _first_difference(old: dict, new: dict, prefix: str = "") -> str:
@@ -114,6 +137,29 @@ def _first_difference(old: dict, new: dict, prefix: str = "") -> str:
         elif a != b:
             return f"{prefix}{k} was {a!r}, now {b!r}"
     return ""
+
+
+def _lock_folder(out: Path):
+    """An exclusive lock on the output folder (out/.lock), so that two sweeps never write one
+    results.csv at once; the operating system releases it when the process ends, even killed."""
+    out.mkdir(parents=True, exist_ok=True)
+    fh = open(out / ".lock", "a+")
+    try:
+        import fcntl
+        fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except ImportError:   # Windows: msvcrt's byte-range lock
+        import msvcrt
+        try:
+            msvcrt.locking(fh.fileno(), msvcrt.LK_NBLCK, 1)  # type: ignore[attr-defined]
+        except OSError:
+            fh.close()
+            raise SweepError(f"{out} is being written by another sweep now: wait for it, or give another "
+                             "--output") from None
+    except OSError:
+        fh.close()
+        raise SweepError(f"{out} is being written by another sweep now: wait for it, or give another "
+                         "--output") from None
+    return fh
 
 
 def _claim_folder(out: Path, identity: dict, results_path: Path) -> None:
@@ -168,7 +214,14 @@ def read_results(path: Path, fields: list[str] | None = None, repair: bool = Fal
                 break
             raise SweepError(f"{path}: line {k + 2} has {len(cells)} values, expected {len(header)}")
         rows.append(dict(zip(header, cells)))
-    return rows
+    seen: set[str] = set()
+    unique_rows = []
+    for r in rows:   # a case written twice (two writers before the lock, an old file): its first row counts
+        if r.get("case_id") in seen:
+            continue
+        seen.add(r.get("case_id", ""))
+        unique_rows.append(r)
+    return unique_rows
 
 
 class _Writer:
@@ -230,6 +283,7 @@ def run_sweep(path: str | Path, output: str | Path = "out/sweep", scheduler: str
     fields = ["case_index", "case_id", *(f"vary_{n}" for n in (sweep.vary or cases[0])), *result_columns()]
     results_path = out / "results.csv"
     out.mkdir(parents=True, exist_ok=True)
+    lock = _lock_folder(out)   # held until this process ends or the sweep is done
     _claim_folder(out, sweep_identity(sweep, fields), results_path)
     done = {r["case_id"] for r in read_results(results_path, fields, repair=True)}
     todo = [t for t in unique if t["id"] not in done]
@@ -282,6 +336,7 @@ def run_sweep(path: str | Path, output: str | Path = "out/sweep", scheduler: str
                         cluster.close()
     finally:
         writer.close()
+        lock.close()
     rows = sorted(read_results(results_path, fields), key=lambda r: int(r["case_index"]))
     summary = {"results": rows, "computed": computed, "skipped": len(done), "seconds": time.perf_counter() - t0,
                "path": results_path, "repeated": dup,

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ..extras import require
-from ..io.files import read_text
+from ..io.files import read_text, resolve_in
 from ..model.accumulator import MAX_LOAD
 from ..model.activity import MAX_STEPS_PER_CYCLE
 from ..errors import HipwearError, SweepError
@@ -142,6 +142,10 @@ def _check_base(p: Path, base: dict) -> dict:
             raise SweepError(f"{p}: [base] steps_per_cycle = {spc!r} is invalid: valid is an integer in "
                              f"[2, {MAX_STEPS_PER_CYCLE}]")
         base["steps_per_cycle"] = int(spc)
+    if isinstance(base.get("activity"), str):
+        base["activity"] = resolve_in(base["activity"], p)   # a path in a file resolves against the file
+    if isinstance(base_params.get("contact_model"), str) and base_params["contact_model"].endswith(".csv"):
+        base_params = {**base_params, "contact_model": resolve_in(base_params["contact_model"], p)}
     try:
         base_params = angles_in_radians(base_params, f"{p} [base.parameters]")
         Parameters.from_mapping(dict(base_params))

@@ -27,6 +27,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from ...errors import ContactRangeError
 from .base import ContactModel, Patch, NO_CONTACT, constrained_modulus, equilibrium_exponent
 from .registry import register_contact_model
 
@@ -48,18 +49,27 @@ class ElasticFoundation(ContactModel):
         """delta = e - cl [m], the peak compression that carries `load` [N]: the root of
         2 d^3 + (3 cl - 6 G) d^2 - 12 G cl d - 6 G cl^2 = 0 (the equilibrium cubic in e, written for
         d = e - cl so that small loads lose nothing to the difference e - cl), which lies in
-        [2 G, cl / 2 + 3 G]; found to 4 eps relative."""
+        [2 G, 3 G + 2 cl] (the cubic is negative at 2 G and 27 G^2 + 54 G cl + 28 cl^2 > 0 times cl at
+        3 G + 2 cl, for every load); found to 4 eps relative. A compression that reaches the cup's
+        thickness is outside the thin-layer model: ContactRangeError names the load and the modulus."""
         cl = self.clearance
         g = load * self.thickness / (2.0 * math.pi * self.cup_radius**2 * self.modulus)
 
         def f(d: float) -> float:
             return 2.0 * d**3 + (3.0 * cl - 6.0 * g) * d**2 - 12.0 * g * cl * d - 6.0 * g * cl**2
 
-        lo, hi = 2.0 * g, 0.5 * cl + 3.0 * g
+        lo, hi = 2.0 * g, 3.0 * g + 2.0 * cl
         if f(lo) >= 0.0:  # rounding puts the root at the bracket's end
-            return lo
-        from scipy.optimize import brentq
-        return brentq(f, lo, hi, xtol=1e-300, rtol=4 * np.finfo(float).eps, maxiter=400)
+            d = lo
+        else:
+            from scipy.optimize import brentq
+            d = brentq(f, lo, hi, xtol=1e-300, rtol=4 * np.finfo(float).eps, maxiter=400)
+        if d >= self.thickness:
+            raise ContactRangeError(
+                f"load = {load:g} N compresses the cup by {d:.4g} m, more than its thickness {self.thickness:g} m: "
+                f"outside the elastic-foundation model (cup_youngs_modulus = {self.params.cup_youngs_modulus:g} Pa is "
+                "too soft for this load)")
+        return d
 
     def eccentricity(self, load: float) -> float:
         """Head-centre eccentricity e = cl + delta [m] that carries `load` [N]."""

@@ -65,6 +65,21 @@ def implant_mismatch(meta: dict[str, str], params) -> str | None:
     return None
 
 
+def check_physical(origin: str, load, p_max, psi_max, cup_radius: float) -> None:
+    """Refuse a calibration whose rows cannot be a contact: psi_max at most 90 deg, and the exponent c
+    that equilibrium gives at least 0 (c < 0 is a pressure that grows without bound towards the
+    patch's edge, as a cup far stiffer than the head makes: p_max and wear would be wrong by
+    orders of magnitude)."""
+    for f, p, s in zip(load, p_max, psi_max):
+        if not (math.isfinite(p) and math.isfinite(s) and 0 < s <= math.pi / 2 + 1e-12):
+            raise CalibrationError(f"{origin}: the row at load {f:g} N has psi_max = {s!r} rad: valid is (0, pi/2]")
+        c = equilibrium_exponent(float(f), float(p), float(s), cup_radius)
+        if c < 0.0:
+            raise CalibrationError(f"{origin}: the row at load {f:g} N gives the shape exponent c = {c:.4g} < 0 "
+                                   f"(p_max = {p:.4g} Pa, psi_max = {s:.4g} rad): no contact pressure has that "
+                                   "shape; a cup this stiff is outside the fitted law's range")
+
+
 @register_contact_model
 class FittedTable(ContactModel):
     name = "fitted"
@@ -90,6 +105,7 @@ class FittedTable(ContactModel):
         if keep.sum() < 2 or np.any(np.diff(load) <= 0) or np.any(p_max[keep] <= 0) or np.any(psi[keep] <= 0):
             raise CalibrationError(f"{tab.origin}: needs >= 2 rows with load > 0, loads increasing, "
                                    "p_max and psi_max > 0")
+        check_physical(tab.origin, load[keep], p_max[keep], psi[keep], params.cup_radius)
         self.table = tab
         self.load = load[keep]
         # math.log, element by element: the C library's logarithm, as the native runtime takes it
