@@ -57,7 +57,7 @@ def _levels(lo: float, hi: float):
     from matplotlib.ticker import MaxNLocator
     if not np.isfinite(hi) or hi <= lo:
         hi = lo + (abs(lo) or 1.0) * 1e-6
-    lv = MaxNLocator(nbins=12).tick_values(lo, hi)
+    lv = np.asarray(MaxNLocator(nbins=12).tick_values(lo, hi), dtype=float)
     return lv[(lv >= lo - 1e-12 * abs(hi - lo)) | (lv == lv[0])]
 
 
