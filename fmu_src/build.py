@@ -159,14 +159,15 @@ RUNTIMES = ("auto", "native", "python")
 
 
 def build_fmu(output: str | Path = "dist/HipWear.fmu", kind: str = "HipWear", runtime: str | bool = "auto",
-              calibrations: tuple = ()) -> Path:
+              calibrations: tuple = (), activities: tuple = ()) -> Path:
     """Build the FMU of `kind` ('HipWear' or 'GaitDriver') at `output` and return its path.
 
     runtime: "native" (HipWear: the wear core in C, fmu_src/native; nothing needed on the target),
     "python" (the pythonfmu-built FMU with hipwear's FMI runtime in C, fmu_src/runtime/*.c,
     which starts the Python it was built with), or "auto": native wherever a C compiler exists and
     every built-in law has a native formula, else python. calibrations: extra calibration CSVs the
-    native runtime embeds (the shipped ones always are). True/False: the old flag (python runtime,
+    native HipWear embeds; activities: extra activity CSVs the native GaitDriver embeds (the shipped
+    ones always are). True/False: the old flag (python runtime,
     with or without hipwear's C runtime binary)."""
     if kind not in KINDS:
         raise ValueError(f"kind = {kind!r} is invalid: valid is one of {', '.join(KINDS)}")
@@ -174,16 +175,18 @@ def build_fmu(output: str | Path = "dist/HipWear.fmu", kind: str = "HipWear", ru
     output = Path(output_file(Path(output).resolve(), "--output"))   # checked before the build
     if runtime not in (*RUNTIMES, True, False):
         raise ValueError(f"runtime = {runtime!r} is invalid: valid is one of {', '.join(RUNTIMES)}")
-    if kind == "HipWear" and runtime in ("auto", "native"):
-        from .native_build import NotNative, build_native
+    if runtime in ("auto", "native"):
+        from .native_build import NotNative, build_native, build_native_gait_driver
         try:
+            if kind == "GaitDriver":
+                return build_native_gait_driver(output, tuple(Path(a) for a in activities))
             return build_native(output, tuple(Path(c) for c in calibrations))
         except NotNative:
             if runtime == "native":
                 raise
-    if calibrations:
-        raise ValueError("calibrations are embedded by the native runtime only (the python runtime reads "
-                         "contact_model = 'path.csv' at run time)")
+    if calibrations or activities:
+        raise ValueError("calibrations and activities are embedded by the native runtime only (the python runtime "
+                         "reads their paths at run time)")
     return build_python_fmu(output, kind, runtime is not False)
 
 

@@ -20,6 +20,7 @@ from pythonfmu.enums import Fmi2Status
 CORE = "hipwear"  # replaced by the build with the bundled core's module name
 core = importlib.import_module(CORE)
 activity_mod = importlib.import_module(CORE + ".io.activities")
+fmu_variables = importlib.import_module(CORE + ".fmi.variables")
 
 OUTPUTS = ("load_x", "load_y", "load_z", "omega_x", "omega_y", "omega_z")
 
@@ -41,19 +42,18 @@ class GaitDriver(Fmi2Slave):
         self._initialized = False
         self._time = 0.0
         self._values = [0.0] * 6
-        for name, desc in (("activity", "shipped activity name or activity CSV path"),
-                           ("side", "'' keeps the activity's side; 'left' or 'right' mirrors it to that hip")):
-            self.register_variable(String(name, causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
-                                          description=desc, getter=lambda n=name: getattr(self, n),
-                                          setter=lambda v, n=name: self._set(n, v)))
-        self.register_variable(Real("load_scale", causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
-                                    description="factor on the load (body-weight scaling) [-]",
-                                    getter=lambda: self.load_scale, setter=lambda v: self._set("load_scale", v)))
-        for k, name in enumerate(OUTPUTS):
-            unit = "N" if name.startswith("load") else "rad/s"
-            self.register_variable(Real(name, causality=Fmi2Causality.output, variability=Fmi2Variability.continuous,
-                                        description=f"activity {name}, pelvis frame [{unit}]",
-                                        getter=lambda k=k: self._values[k]))
+        for v in fmu_variables.gait_driver_variables():   # one declaration: hipwear.fmi.variables
+            if v.causality == "parameter":
+                kind = String if v.type == "String" else Real
+                self.register_variable(kind(v.name, causality=Fmi2Causality.parameter,
+                                            variability=Fmi2Variability.fixed, description=v.description,
+                                            getter=lambda n=v.name: getattr(self, n),
+                                            setter=lambda val, n=v.name: self._set(n, val)))
+            else:
+                k = OUTPUTS.index(v.name)
+                self.register_variable(Real(v.name, causality=Fmi2Causality.output,
+                                            variability=Fmi2Variability.continuous, description=v.description,
+                                            getter=lambda k=k: self._values[k]))
 
     def _set(self, name, value):
         if self._initialized:

@@ -106,21 +106,23 @@ def finish(xml_bytes: bytes, units: dict[str, str], bounds: dict[str, tuple[floa
 
 
 def native_model_description(guid: str, sources: list[str], description: str, version: str,
-                             default_step: float = 0.01, default_stop: float = 1.0) -> bytes:
+                             default_step: float = 0.01, default_stop: float = 1.0, variables=None,
+                             model: str = "HipWear") -> bytes:
     """modelDescription.xml of the native HipWear.fmu (FMI 2.0 co-simulation), written from
     hipwear.fmi.variables: the same names, order (value references), units, bounds, starts and
     descriptions as the Python runtime's; needsExecutionTool="false"; the C sources listed."""
     import datetime
 
     from hipwear.fmi.variables import all_variables
+    variables = all_variables() if variables is None else variables
     root = ET.Element("fmiModelDescription", {
-        "fmiVersion": "2.0", "modelName": "HipWear", "guid": guid, "description": description,
+        "fmiVersion": "2.0", "modelName": model, "guid": guid, "description": description,
         "author": "hipwear developers", "version": version, "license": "MIT",
         "generationTool": f"hipwear {version} (native runtime)",
         "generationDateAndTime": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "variableNamingConvention": "flat", "numberOfEventIndicators": "0"})
     cs = ET.SubElement(root, "CoSimulation", {
-        "modelIdentifier": "HipWear", "needsExecutionTool": "false", "canHandleVariableCommunicationStepSize": "true",
+        "modelIdentifier": model, "needsExecutionTool": "false", "canHandleVariableCommunicationStepSize": "true",
         "canInterpolateInputs": "false", "maxOutputDerivativeOrder": "0", "canRunAsynchronuously": "false",
         "canBeInstantiatedOnlyOncePerProcess": "false", "canNotUseMemoryManagementFunctions": "true",
         "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true", "providesDirectionalDerivative": "false"})
@@ -134,10 +136,10 @@ def native_model_description(guid: str, sources: list[str], description: str, ve
         ET.SubElement(cats, "Category", name=name, description=text)
     ET.SubElement(root, "DefaultExperiment", startTime="0.0", stopTime=repr(float(default_stop)),
                   stepSize=repr(float(default_step)))
-    variables = ET.SubElement(root, "ModelVariables")
+    model_variables = ET.SubElement(root, "ModelVariables")
     outputs = []
-    for vr, v in enumerate(all_variables()):
-        _native_variable(variables, vr, v)
+    for vr, v in enumerate(variables):
+        _native_variable(model_variables, vr, v)
         if v.causality == "output":
             outputs.append(vr + 1)
     structure = ET.SubElement(root, "ModelStructure")

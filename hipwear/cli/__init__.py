@@ -190,6 +190,8 @@ def parser() -> argparse.ArgumentParser:
                         "FMU, which needs the Python that built it; auto (default): native where a C compiler exists")
     b.add_argument("--calibration", action="append", default=[], metavar="CSV",
                    help="native runtime: embed this calibration CSV as well (contact_model = its file name)")
+    b.add_argument("--embed-activity", action="append", default=[], metavar="CSV",
+                   help="native GaitDriver: embed this activity CSV as well (activity = its file name)")
     b.set_defaults(func=cmd_build_fmu)
     return p
 

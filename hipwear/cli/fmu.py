@@ -72,9 +72,14 @@ def cmd_build_fmu(args) -> int:
         if args.runtime == "python" or args.kind != "HipWear":
             raise ParameterError("--calibration", csv, "a calibration for the native HipWear runtime (the python "
                                  "runtime reads contact_model = 'path.csv' at run time)")
+    for csv in args.embed_activity:
+        input_file(csv, "--embed-activity")
+        if args.runtime == "python" or args.kind != "GaitDriver":
+            raise ParameterError("--embed-activity", csv, "an activity for the native GaitDriver runtime (the python "
+                                 "runtime reads activity = 'path.csv' at run time)")
     try:
         path = build_fmu(args.output or f"dist/{args.kind}.fmu", kind=args.kind, runtime=args.runtime,
-                         calibrations=tuple(args.calibration))
+                         calibrations=tuple(args.calibration), activities=tuple(args.embed_activity))
     except NotNative as exc:
         raise ParameterError("--runtime", args.runtime, f"'python' here: {exc}") from None
     except ValueError as exc:
