@@ -159,7 +159,7 @@ RUNTIMES = ("auto", "native", "python")
 
 
 def build_fmu(output: str | Path = "dist/HipWear.fmu", kind: str = "HipWear", runtime: str | bool = "auto",
-              calibrations: tuple = (), activities: tuple = ()) -> Path:
+              calibrations: tuple = (), activities: tuple = (), fmi: int = 2) -> Path:
     """Build the FMU of `kind` ('HipWear' or 'GaitDriver') at `output` and return its path.
 
     runtime: "native" (HipWear: the wear core in C, fmu_src/native; nothing needed on the target),
@@ -175,6 +175,13 @@ def build_fmu(output: str | Path = "dist/HipWear.fmu", kind: str = "HipWear", ru
     output = Path(output_file(Path(output).resolve(), "--output"))   # checked before the build
     if runtime not in (*RUNTIMES, True, False):
         raise ValueError(f"runtime = {runtime!r} is invalid: valid is one of {', '.join(RUNTIMES)}")
+    if fmi not in (2, 3):
+        raise ValueError(f"fmi = {fmi!r} is invalid: valid is 2 or 3")
+    if fmi == 3:   # FMI 3.0: the native HipWear only (from the same core as the FMI 2.0 FMU)
+        if kind != "HipWear" or runtime == "python":
+            raise ValueError("--fmi 3 builds the native HipWear.fmu only (--kind HipWear, --runtime native or auto)")
+        from .native_build import build_native
+        return build_native(output, tuple(Path(c) for c in calibrations), fmi=3)
     if runtime in ("auto", "native"):
         from .native_build import NotNative, build_native, build_native_gait_driver
         try:

@@ -179,3 +179,98 @@ def _native_variable(parent: ET.Element, vr: int, v) -> None:
         typ["start"] = (repr(float(v.start)) if v.type == "Real" else ("true" if v.start else "false")
                         if v.type == "Boolean" else str(v.start))
     ET.SubElement(sv, v.type, typ)
+
+
+FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String", "UInt64": "UInt64"}
+
+
+def fmi3_model_description(guid: str, description: str, version: str, default_step: float = 0.01,
+                           default_stop: float = 1.0) -> bytes:
+    """modelDescription.xml of the FMI 3.0 HipWear FMU, from the same declarations as the FMI 2.0 one
+    (hipwear.fmi.variables.all_variables, value references alike) plus fmi3_variables(): time, the
+    structural parameter nodes and the map outputs, arrays of `nodes` values."""
+    import datetime
+
+    from hipwear.fmi.variables import all_variables, fmi3_variables
+    root = ET.Element("fmiModelDescription", {
+        "fmiVersion": "3.0", "modelName": "HipWear", "instantiationToken": guid, "description": description,
+        "author": "hipwear developers", "version": version, "license": "MIT",
+        "generationTool": f"hipwear {version} (native runtime)",
+        "generationDateAndTime": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "variableNamingConvention": "flat"})
+    ET.SubElement(root, "CoSimulation", {
+        "modelIdentifier": "HipWear", "needsExecutionTool": "false", "canBeInstantiatedOnlyOncePerProcess": "false",
+        "canGetAndSetFMUState": "true", "canSerializeFMUState": "true", "providesDirectionalDerivatives": "false",
+        "providesAdjointDerivatives": "false", "canHandleVariableCommunicationStepSize": "true",
+        "maxOutputDerivativeOrder": "0", "hasEventMode": "false"})
+    root.append(unit_definitions())
+    types = ET.SubElement(root, "TypeDefinitions")   # schema order: after UnitDefinitions, before LogCategories
+    cats = ET.SubElement(root, "LogCategories")
+    for name, text in (("logStatusWarning", "warnings: edge loading, extrapolation, worn through"),
+                       ("logStatusError", "every refused call, with what is valid"), ("logAll", "everything")):
+        ET.SubElement(cats, "Category", name=name, description=text)
+    ET.SubElement(root, "DefaultExperiment", startTime="0.0", stopTime=repr(float(default_stop)),
+                  stepSize=repr(float(default_step)))
+    used_units: set[str] = set()
+    mv = ET.SubElement(root, "ModelVariables")
+    base = all_variables()
+    extra = fmi3_variables()
+    nodes_vr = len(base) + 1
+    outputs = []
+    for vr, v in enumerate([*base, *extra]):
+        if _fmi3_variable(mv, vr, v, used_units, dimension=str(nodes_vr) if vr >= nodes_vr + 1 else None):
+            outputs.append(vr)
+    for unit in sorted(used_units):
+        attrs = {"name": f"hipwear.{unit}", "unit": unit}
+        if DISPLAY.get(unit):
+            attrs["displayUnit"] = DISPLAY[unit]
+        ET.SubElement(types, "Float64Type", attrs)
+    structure = ET.SubElement(root, "ModelStructure")
+    for vr in outputs:
+        ET.SubElement(structure, "Output", valueReference=str(vr))
+    for vr in outputs:
+        ET.SubElement(structure, "InitialUnknown", valueReference=str(vr))
+    ET.indent(root)
+    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8")
+
+
+def fmi3_build_description(sources: list[str]) -> bytes:
+    """sources/buildDescription.xml of the FMI 3.0 FMU: the C99 sources that make its binary."""
+    root = ET.Element("fmiBuildDescription", fmiVersion="3.0")
+    conf = ET.SubElement(root, "BuildConfiguration", modelIdentifier="HipWear")
+    files = ET.SubElement(conf, "SourceFileSet", language="C99")
+    for name in sources:
+        ET.SubElement(files, "SourceFile", name=name)
+    ET.indent(root)
+    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8")
+
+
+def _fmi3_variable(parent: ET.Element, vr: int, v, used_units: set, dimension: str | None) -> bool:
+    """One FMI 3.0 variable from its hipwear.fmi.variables.Variable (an array of `dimension`'s value
+    where given); True for an output."""
+    attrs = {"name": v.name, "valueReference": str(vr), "description": v.description, "causality": v.causality}
+    typ = FMI3_TYPES[v.type]
+    if v.causality in ("parameter", "structuralParameter"):
+        attrs.update(variability="fixed", initial="exact")
+    elif v.causality in ("input", "independent"):
+        attrs.update(variability="continuous")
+    else:
+        attrs.update(variability="discrete" if (v.discrete or v.type != "Real") else "continuous")
+    if typ == "Float64" and v.unit:   # the unit through a declared type (every FMI 3.0 importer reads those)
+        attrs["declaredType"] = f"hipwear.{v.unit}"
+        used_units.add(v.unit)
+    if v.min is not None and typ in ("Float64", "Int32", "UInt64"):
+        attrs["min"] = repr(float(v.min)) if typ == "Float64" else str(int(v.min))
+    if v.max is not None and typ == "Float64":
+        attrs["max"] = repr(float(v.max))
+    if v.causality == "input":
+        attrs["start"] = "0.0"
+    elif v.causality in ("parameter", "structuralParameter") and typ != "String":
+        attrs["start"] = (repr(float(v.start)) if typ == "Float64" else ("true" if v.start else "false")
+                          if typ == "Boolean" else str(v.start))
+    el = ET.SubElement(parent, typ, attrs)
+    if typ == "String" and v.causality == "parameter":
+        ET.SubElement(el, "Start", value=str(v.start))
+    if dimension is not None:   # the map outputs: arrays of `nodes` values
+        ET.SubElement(el, "Dimension", valueReference=dimension)
+    return v.causality == "output"

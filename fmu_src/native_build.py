@@ -19,6 +19,8 @@ NATIVE = HERE / "native"
 CORE_SOURCES = ("mesh.c", "contact.c", "laws.c", "kernels.c", "step.c", "cycle.c", "accumulator.c", "output.c",
                 "state.c")
 FMI2_SOURCES = ("fmi2.c", "fmi2_states.c")
+#: what the FMI 3.0 FMU adds (its binary holds the FMI 2.0 glue too: the life cycle and checks are shared)
+FMI3_SOURCES = ("fmi3.c", "fmi3_types.h")
 HEADERS = ("hw_model.h", "fmi2_types.h", "fmi2_instance.h")
 #: contact models the C core implements (hipwear.model.contact's built-ins)
 NATIVE_CONTACT_MODELS = ("elastic_foundation", "fitted", "hertz", "worn_elastic_foundation")
@@ -109,6 +111,12 @@ def generated_header(guid: str, model_name: str = "HipWear") -> str:
     lines.append(f"#define HW_N_VARIABLES {len(variables)}")
     for vr, v in enumerate(variables):
         lines.append(f"#define VR_{v.name} {vr}")
+    from hipwear.fmi.variables import fmi3_variables
+    extra = fmi3_variables()
+    lines += [f"#define HW3_VR_TIME {len(variables)}", f"#define HW3_VR_NODES {len(variables) + 1}",
+              f"#define HW3_VR_ARRAYS {len(variables) + 2}", f"#define HW3_N_ARRAYS {len(extra) - 2}"]
+    for k, v in enumerate(extra[2:]):
+        lines.append(f"#define HW3_{v.name.upper()} {k}")
     lines += [f"#define HW_N_PARAMS {len(names())}", "extern const hw_variable HW_VARIABLES[HW_N_VARIABLES];",
               "extern const hw_param_check HW_PARAM_CHECKS[HW_N_PARAMS];",
               "extern const char *const HW_LAW_NAMES[HW_N_LAWS];", "extern const char *const HW_LAW_UNITS[HW_N_LAWS];",
@@ -266,9 +274,10 @@ def find_mingw() -> str | None:
     return shutil.which("x86_64-w64-mingw32-gcc")
 
 
-def build_native(output: Path, calibrations: tuple[Path, ...] = (), windows: bool | None = None) -> Path:
+def build_native(output: Path, calibrations: tuple[Path, ...] = (), windows: bool | None = None, fmi: int = 2) -> Path:
     """HipWear.fmu with the native runtime: linux64 (this machine's compiler), win64 where mingw-w64
-    is installed (windows=None: where it exists; True: required), the C sources in sources/."""
+    is installed (windows=None: where it exists; True: required), the C sources in sources/.
+    fmi = 3: the FMI 3.0 FMU from the same core (fmi3.c beside fmi2.c), with the map outputs."""
     import hashlib
     import tempfile
     import uuid
@@ -294,11 +303,21 @@ def build_native(output: Path, calibrations: tuple[Path, ...] = (), windows: boo
             digest.update(p.name.encode() + p.read_bytes())
         guid = "{" + str(uuid.UUID(bytes=digest.digest()[:16], version=5)) + "}"
         sources = write_sources(src, guid, extra_tables=calibrations)
-        binaries = {"binaries/linux64/HipWear.so": compile_shared(sources, Path(tmp) / "HipWear.so", cc)}
+        if fmi == 3:
+            for name in FMI3_SOURCES:
+                shutil.copyfile(NATIVE / name, src / name)
+            sources += [src / n for n in FMI3_SOURCES if n.endswith(".c")]
+        linux, windows_dir = ("linux64", "win64") if fmi == 2 else ("x86_64-linux", "x86_64-windows")
+        binaries = {f"binaries/{linux}/HipWear.so": compile_shared(sources, Path(tmp) / "HipWear.so", cc)}
         if mingw is not None and windows is not False:
-            binaries["binaries/win64/HipWear.dll"] = compile_shared(sources, Path(tmp) / "HipWear.dll", mingw,
-                                                                    windows=True)
+            binaries[f"binaries/{windows_dir}/HipWear.dll"] = compile_shared(sources, Path(tmp) / "HipWear.dll", mingw,
+                                                                             windows=True)
         names = sorted(p.name for p in src.iterdir())
+        if fmi == 3:
+            from .model_description import fmi3_build_description, fmi3_model_description
+            (src / "buildDescription.xml").write_bytes(fmi3_build_description([n for n in names if n.endswith(".c")]))
+            md = fmi3_model_description(guid, description, __version__)
+            return _write_fmu(output, Path(tmp) / "HipWear.fmu", md, binaries, src)
         md = native_model_description(guid, [n for n in names if n.endswith(".c")], description, __version__)
         return _write_fmu(output, Path(tmp) / "HipWear.fmu", md, binaries, src)
 

@@ -31,7 +31,7 @@ static hw_instance *instances = NULL;
 
 /* ---------------------------------------------------------------- plumbing */
 void logf_(hw_instance *in, fmi2Status st, const char *fmt, ...) {
-    if (!in || !in->cb.logger) return;
+    if (!in || (!in->cb.logger && !in->log3)) return;
     if (st < fmi2Warning && !in->logging_on) return;
     char buf[4 * HW_MSG];
     va_list ap;
@@ -39,6 +39,12 @@ void logf_(hw_instance *in, fmi2Status st, const char *fmt, ...) {
     vsnprintf(buf, sizeof buf, fmt, ap);
     va_end(ap);
     const char *cat = st >= fmi2Error ? "logStatusError" : st == fmi2Warning ? "logStatusWarning" : "logAll";
+    if (in->log3) {   /* an FMI 3.0 instance: its functions are named fmi3..., its states FMUState */
+        for (char *q = strstr(buf, "fmi2"); q; q = strstr(q + 4, "fmi2")) q[3] = '3';
+        for (char *q = strstr(buf, "FMUstate"); q; q = strstr(q + 8, "FMUstate")) q[3] = 'S';
+        in->log3(in->env3, (int)st, cat, buf);
+        return;
+    }
     in->cb.logger(in->cb.componentEnvironment, in->name, st, cat, "%s", buf);
 }
 
@@ -58,13 +64,13 @@ static char *dup(const char *s) {
     return d;
 }
 
-static int vr_of(const char *name) {
+int vr_of(const char *name) {
     for (int k = 0; k < HW_N_VARIABLES; k++)
         if (strcmp(HW_VARIABLES[k].name, name) == 0) return k;
     return -1;
 }
 
-static void set_starts(hw_instance *in) {
+void set_starts(hw_instance *in) {
     for (int k = 0; k < HW_N_VARIABLES; k++) {
         const hw_variable *v = &HW_VARIABLES[k];
         in->r[k] = v->type == HW_REAL ? v->start : 0.0;
@@ -120,7 +126,7 @@ static int check_parameters(const hw_params *p, char *err) {
 }
 
 /* ---------------------------------------------------------------- outputs (HipWear._refresh) */
-static void refresh(hw_instance *in, const hw_step_state *st) {
+void refresh(hw_instance *in, const hw_step_state *st) {
     hw_accumulator *a = &in->acc;
     if (in->out_cycles != a->run.cycles_completed) {   /* wear changes only at cycle ends */
         for (int law = 0; law < HW_N_LAWS; law++) {
@@ -160,7 +166,13 @@ int initialize(hw_instance *in, char *err) {
     const char *rf = in->s[VR_result_file];
     if (rf[0] && hw_check_output_path(rf, err)) return -1;
     long nodes = hw_mesh_size(p.mesh_resolution, p.cup_coverage);
-    (void)nodes;
+    if (in->nodes_param >= 0 && in->nodes_param != nodes) {   /* FMI 3.0: the arrays' structural parameter */
+        char res[48];
+        hw_repr(p.mesh_resolution, res, sizeof res);
+        snprintf(err, HW_MSG, "nodes = %lld is invalid: valid is %ld, the node count of mesh_resolution = %s rad (the "
+                 "length of every map output: set nodes to it)", in->nodes_param, nodes, res);
+        return -1;
+    }
     if (hw_accumulator_init(&in->acc, &p, in->r[VR_cycles_per_period], in->s[VR_wear_law], err)) return -1;
     in->acc.notice = notice;
     in->acc.notice_env = in;
@@ -168,6 +180,31 @@ int initialize(hw_instance *in, char *err) {
     in->acc_ok = 1;
     in->out_cycles = -1;
     return 0;
+}
+
+/* a new instance, registered (fmi2Instantiate and fmi3InstantiateCoSimulation) */
+hw_instance *new_instance(const char *name, int logging, const fmi2CallbackFunctions *cb) {
+    hw_instance *in = calloc(1, sizeof *in);
+    if (!in) return NULL;
+    in->magic = INSTANCE_MAGIC;
+    if (cb) in->cb = *cb;
+    in->name = dup(name ? name : "HipWear");
+    in->logging_on = logging != 0;
+    set_starts(in);
+    for (int law = 0; law < HW_N_LAWS; law++) {
+        char n[128];
+        snprintf(n, sizeof n, "wear_depth_max_%s", HW_LAW_NAMES[law]);
+        in->vr_depth[law] = vr_of(n);
+        snprintf(n, sizeof n, "wear_volume_%s", HW_LAW_NAMES[law]);
+        in->vr_volume[law] = vr_of(n);
+    }
+    in->life = INSTANTIATED;
+    in->nodes_param = -1;
+    LOCK();
+    in->next = instances;
+    instances = in;
+    UNLOCK();
+    return in;
 }
 
 /* ---------------------------------------------------------------- the FMI functions */
@@ -190,28 +227,11 @@ HW_EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2Stri
               "another build?)", guid ? guid : "NULL", HW_GUID);
         return NULL;
     }
-    hw_instance *in = calloc(1, sizeof *in);
+    hw_instance *in = new_instance(name, logging, cb);
     if (!in) {
         logf_(&tmp, fmi2Error, "HipWear: fmi2Instantiate: out of memory");
         return NULL;
     }
-    in->magic = INSTANCE_MAGIC;
-    if (cb) in->cb = *cb;
-    in->name = dup(name ? name : "HipWear");
-    in->logging_on = logging != 0;
-    set_starts(in);
-    for (int law = 0; law < HW_N_LAWS; law++) {
-        char n[128];
-        snprintf(n, sizeof n, "wear_depth_max_%s", HW_LAW_NAMES[law]);
-        in->vr_depth[law] = vr_of(n);
-        snprintf(n, sizeof n, "wear_volume_%s", HW_LAW_NAMES[law]);
-        in->vr_volume[law] = vr_of(n);
-    }
-    in->life = INSTANTIATED;
-    LOCK();
-    in->next = instances;
-    instances = in;
-    UNLOCK();
     (void)resources;
     (void)visible;
     return in;
@@ -350,13 +370,14 @@ HW_EXPORT fmi2Status fmi2Reset(fmi2Component c) {
     in->time = in->start_time = 0.0;
     in->said_worn_through = 0;
     in->init_error[0] = 0;
+    in->nodes_param = -1;
     return fmi2OK;
 }
 
 /* ---------------------------------------------------------------- values */
 static const char *TYPE_NAMES[] = {"Real", "Integer", "Boolean", "String"};
 
-static int check_vr(hw_instance *in, fmi2ValueReference vr, int type, const char *fn) {
+int check_vr(hw_instance *in, fmi2ValueReference vr, int type, const char *fn) {
     if (vr >= HW_N_VARIABLES) {
         logf_(in, fmi2Error, "HipWear: %s: valueReference %u is not a variable of this FMU (valid: 0 to %d, see "
               "modelDescription.xml)", fn, vr, HW_N_VARIABLES - 1);
@@ -371,7 +392,7 @@ static int check_vr(hw_instance *in, fmi2ValueReference vr, int type, const char
     return 0;
 }
 
-static int check_settable(hw_instance *in, const fmi2ValueReference vr[], size_t n, int type, const char *fn) {
+int check_settable(hw_instance *in, const fmi2ValueReference vr[], size_t n, int type, const char *fn) {
     if (in->life == TERMINATED) {
         logf_(in, fmi2Error, "HipWear: %s after fmi2Terminate: nothing can be set (call fmi2Reset to start again)", fn);
         return -1;
@@ -396,7 +417,7 @@ static int check_settable(hw_instance *in, const fmi2ValueReference vr[], size_t
     return 0;
 }
 
-static int check_gettable(hw_instance *in, const fmi2ValueReference vr[], size_t n, const void *values, int type,
+int check_gettable(hw_instance *in, const fmi2ValueReference vr[], size_t n, const void *values, int type,
                           const char *fn) {
     if (n && (!vr || !values)) {
         logf_(in, fmi2Error, "HipWear: %s: NULL arrays with nvr = %zu", fn, n);
@@ -514,7 +535,7 @@ HW_EXPORT fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[
 }
 
 /* ---------------------------------------------------------------- stepping */
-static fmi2Status do_step(hw_instance *in, double t, double h) {
+fmi2Status do_step(hw_instance *in, double t, double h) {
     char r[48], err[HW_MSG];
     if (!in->acc_ok) {
         logf_(in, fmi2Error, "%s", in->init_error[0] ? in->init_error : "HipWear is not initialized");

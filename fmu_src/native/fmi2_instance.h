@@ -35,6 +35,10 @@ typedef struct hw_instance {
     long long out_cycles;
     int vr_depth[HW_N_LAWS], vr_volume[HW_N_LAWS], wear_law;
     hw_fmu_state *states;
+    /* FMI 3.0: its logger, and the structural parameter nodes (-1: not set, the mesh's count) */
+    void (*log3)(void *env, int status, const char *category, const char *message);
+    void *env3;
+    long long nodes_param;
 } hw_instance;
 
 
@@ -44,6 +48,15 @@ int initialize(hw_instance *in, char *err);
 void free_model(hw_instance *in);
 void notice(void *env, const char *text);
 long utf8_error(const unsigned char *s, const char **why);
+int vr_of(const char *name);
+void set_starts(hw_instance *in);
+int check_vr(hw_instance *in, fmi2ValueReference vr, int type, const char *fn);
+int check_settable(hw_instance *in, const fmi2ValueReference vr[], size_t n, int type, const char *fn);
+int check_gettable(hw_instance *in, const fmi2ValueReference vr[], size_t n, const void *values, int type,
+                   const char *fn);
+void refresh(hw_instance *in, const hw_step_state *st);
+fmi2Status do_step(hw_instance *in, double t, double h);
+hw_instance *new_instance(const char *name, int logging, const fmi2CallbackFunctions *cb);
 
 #define INSTANCE(fn)                                                                              \
     hw_instance *in = checked(c);                                                                 \

@@ -190,6 +190,9 @@ def parser() -> argparse.ArgumentParser:
                         "FMU, which needs the Python that built it; auto (default): native where a C compiler exists")
     b.add_argument("--calibration", action="append", default=[], metavar="CSV",
                    help="native runtime: embed this calibration CSV as well (contact_model = its file name)")
+    b.add_argument("--fmi", type=int, choices=[2, 3], default=2,
+                   help="FMI version: 2 (default) or 3 (the native HipWear.fmu with the wear map as array outputs; "
+                        "default output dist/HipWear-fmi3.fmu)")
     b.add_argument("--embed-activity", action="append", default=[], metavar="CSV",
                    help="native GaitDriver: embed this activity CSV as well (activity = its file name)")
     b.set_defaults(func=cmd_build_fmu)

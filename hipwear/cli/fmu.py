@@ -78,11 +78,13 @@ def cmd_build_fmu(args) -> int:
             raise ParameterError("--embed-activity", csv, "an activity for the native GaitDriver runtime (the python "
                                  "runtime reads activity = 'path.csv' at run time)")
     try:
-        path = build_fmu(args.output or f"dist/{args.kind}.fmu", kind=args.kind, runtime=args.runtime,
-                         calibrations=tuple(args.calibration), activities=tuple(args.embed_activity))
+        default = f"dist/{args.kind}.fmu" if args.fmi == 2 else f"dist/{args.kind}-fmi3.fmu"
+        path = build_fmu(args.output or default, kind=args.kind, runtime=args.runtime,
+                         calibrations=tuple(args.calibration), activities=tuple(args.embed_activity), fmi=args.fmi)
     except NotNative as exc:
         raise ParameterError("--runtime", args.runtime, f"'python' here: {exc}") from None
     except ValueError as exc:
-        raise ParameterError("--calibration", ", ".join(args.calibration), str(exc)) from None
+        raise ParameterError("--fmi" if args.fmi == 3 else "--calibration",
+                             str(args.fmi) if args.fmi == 3 else ", ".join(args.calibration), str(exc)) from None
     print(f"wrote {path}")
     return 0

@@ -19,7 +19,7 @@ from ..model.laws import BUILTIN_LAWS
 from ..model.accumulator import MAX_CYCLES
 from ..model.parameters import BOOLEAN_PARAMETERS, DESCRIPTIONS, RANGES, STRING_PARAMETERS, Parameters, names
 
-VarType = Literal["Real", "Integer", "Boolean", "String"]
+VarType = Literal["Real", "Integer", "Boolean", "String", "UInt64"]
 
 
 @dataclass(frozen=True)
@@ -39,7 +39,7 @@ class Variable:
 
     name: str
     type: VarType
-    causality: Literal["input", "output", "parameter"]
+    causality: Literal["input", "output", "parameter", "independent", "structuralParameter"]
     unit: str = ""
     description: str = ""
     min: float | None = None
@@ -152,3 +152,32 @@ def gait_driver_variables() -> tuple[Variable, ...]:
         out.append(Variable(v.name, "Real", "output", v.unit, f"activity {v.name}, pelvis frame [{v.unit}], linear "
                             "between samples and periodic"))
     return tuple(out)
+
+
+#: the order of the nodes of every map output (FMI 3.0), as hipwear.model.mesh.CupMesh.build makes them
+NODE_ORDER = ("nodes in bands of equal polar width from the cup pole to the rim, each band from azimuth 0 (the "
+              "cup frame's x_c axis) towards y_c; node_x, node_y, node_z give each node's position")
+
+
+def fmi3_variables() -> tuple[Variable, ...]:
+    """What the FMI 3.0 FMU adds to all_variables() (value references after theirs, in this order): the
+    independent variable time, the structural parameter nodes, and the map outputs, each an array
+    of nodes values."""
+    return (Variable("time", "Real", "independent", "s", "simulation time [s]"),
+            Variable("nodes", "UInt64", "structuralParameter", "", "the cup mesh's node count, the length of every "
+                     "map output: it follows from mesh_resolution and cup_coverage (5156 for the defaults); set it "
+                     "with them", start=5156),
+            Variable("wear_depth_map", "Real", "output", "m", f"accumulated wear depth of wear_law per node [m] "
+                     f"({NODE_ORDER})", discrete=True),
+            Variable("cross_shear_map", "Real", "output", "1", "cross-shear CS of the last cycle per node [-] (NaN "
+                     "where the node never touched)", discrete=True),
+            Variable("pressure_mean_map", "Real", "output", "Pa", "cycle-mean contact pressure of the last cycle per "
+                     "node [Pa]", discrete=True),
+            Variable("node_x", "Real", "output", "m", "node position, pelvis frame x [m]", discrete=True),
+            Variable("node_y", "Real", "output", "m", "node position, pelvis frame y [m]", discrete=True),
+            Variable("node_z", "Real", "output", "m", "node position, pelvis frame z [m]", discrete=True),
+            Variable("node_xc", "Real", "output", "m", "node position projected on the cup frame's x_c (anterior) "
+                     "[m], for maps", discrete=True),
+            Variable("node_yc", "Real", "output", "m", "node position projected on the cup frame's y_c [m], for maps",
+                     discrete=True),
+            Variable("node_area", "Real", "output", "m2", "cell area of the node [m2]", discrete=True))
