@@ -90,7 +90,7 @@ def test_studies_write_tables_and_figures(tmp_path, argv, name, capsys):
     assert (tmp_path / f"{name}_bars.png").exists() and (tmp_path / f"{name}.csv").exists()
     if maps:
         for suffix in ("contact", "wear_own", "wear_common"):
-            assert (tmp_path / f"{name}_case0_{suffix}.png").exists()
+            assert (tmp_path / f"{name}_{data['rows'][0]['case']}_{suffix}.png").exists()  # named by case
     # the paper's percentage-difference panels where a study compares cases; its Fig. 15 for compare-kc
     assert (tmp_path / f"{name}_percent.png").exists() == (len({r["case"] for r in data["rows"]}) > 1)
     if name == "compare-kc":

@@ -220,3 +220,23 @@ def test_gait_driver_state_restores(driver_fmu):
     d.t = t_saved
     assert run() == first
     d.close()
+
+
+def test_an_activity_as_fmpys_input_file_runs_in_fmpy_simulate(fmu_path, tmp_path, capsys):
+    """hipwear fmu-input writes what `fmpy simulate --input-file` reads; the wear equals run_fmu's."""
+    import csv
+    from hipwear.cli import main
+    from hipwear.fmi.cosim import run_fmu
+    walk = hw.load_activity("opensim-gait2392-walk")
+    assert main(["fmu-input", "--activity", "opensim-gait2392-walk", "--output", str(tmp_path / "in.csv")]) == 0
+    assert "fmpy simulate" in capsys.readouterr().out
+    dt = walk.period / walk.size
+    r = subprocess.run([sys.executable, "-m", "fmpy.cli", "simulate", str(fmu_path), "--input-file",
+                        str(tmp_path / "in.csv"), "--stop-time", repr(walk.period), "--output-interval", repr(dt),
+                        "--start-values", "side", "right", "cycle_period", repr(walk.period), "--output-file",
+                        str(tmp_path / "out.csv")], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    with open(tmp_path / "out.csv") as fh:
+        last = list(csv.DictReader(fh))[-1]
+    ref = run_fmu(fmu_path, walk, hw.Parameters(side="right"), cycles=1)
+    assert float(last["wear_volume"]) == pytest.approx(ref["wear_volume"][-1], rel=1e-9)

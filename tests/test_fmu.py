@@ -105,7 +105,7 @@ def test_fmpy_simulate_equals_batch_at_every_cycle_end_and_never_decreases(fmu_p
             assert res[f"wear_depth_max_{law}"][i] == pytest.approx(d.max(), rel=1e-9)
             assert res[f"wear_volume_{law}"][i] == pytest.approx(d @ ref.mesh.area, rel=1e-9)
         assert res["wear_volume"][i] == res["wear_volume_liu_cross_shear"][i]
-        assert res["cross_shear_mean"][i] == pytest.approx(ref.cross_shear_mean(), rel=1e-9)
+        assert res["cross_shear_mean"][i] == pytest.approx(ref.cross_shear_mean, rel=1e-9)
     for name in ["wear_volume", "wear_depth_max", *(f"wear_volume_{x}" for x in LAWS)]:
         assert np.all(np.diff(res[name]) >= 0), name
     # between cycle ends the booked wear holds its last cycle-end value

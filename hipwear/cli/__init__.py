@@ -29,7 +29,7 @@ from .common import NOTES, _count, _positive
 from .run import cmd_run
 from .studies import (cmd_compare_activities, cmd_compare_cs, cmd_compare_kc, cmd_compare_laws, cmd_daily_life,
                       cmd_sensitivity)
-from .fmu import cmd_build_fmu, cmd_cosimulate
+from .fmu import cmd_build_fmu, cmd_cosimulate, cmd_fmu_input
 from .data import cmd_calibrate_contact, cmd_export, cmd_import_opensim, cmd_make_activity, cmd_sweep
 
 
@@ -50,21 +50,30 @@ EXAMPLES = {
     "calibrate-contact": "hipwear calibrate-contact --config implant.toml --output implant.csv",
     "sweep": "hipwear sweep --config examples/sweep_sobol.toml --output out/sweep",
     "build-fmu": "hipwear build-fmu --output dist/HipWear.fmu",
+    "fmu-input": "hipwear fmu-input --activity walk.csv --cycles 2 --output walk-input.csv",
 }
 
 
 def _command(sub, name: str, text: str) -> argparse.ArgumentParser:
-    return sub.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".",
-                          epilog=f"example: {EXAMPLES[name]}", formatter_class=argparse.RawDescriptionHelpFormatter)
+    sp = sub.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".",
+                        epilog=f"example: {EXAMPLES[name]}", formatter_class=argparse.RawDescriptionHelpFormatter)
+    _talk(sp, argparse.SUPPRESS)  # also after the command: `hipwear run -q` as `hipwear -q run`
+    return sp
+
+
+def _talk(p: argparse.ArgumentParser, default) -> None:
+    talk = p.add_mutually_exclusive_group()
+    talk.add_argument("-q", "--quiet", action="store_true", default=default,
+                      help="print results and errors only (no warnings)")
+    talk.add_argument("-v", "--verbose", action="store_true", default=default,
+                      help="print every warning as it comes, with its case")
 
 
 def parser() -> argparse.ArgumentParser:
     from ..version import __version__
     p = argparse.ArgumentParser(prog="hipwear", description=__doc__.split("\n")[0])
     p.add_argument("--version", action="version", version=f"hipwear {__version__}")
-    talk = p.add_mutually_exclusive_group()
-    talk.add_argument("-q", "--quiet", action="store_true", help="print results and errors only (no warnings)")
-    talk.add_argument("-v", "--verbose", action="store_true", help="print every warning as it comes, with its case")
+    _talk(p, False)
     sub = p.add_subparsers(dest="command", required=True)
 
     def common(sp, output=True):
@@ -196,6 +205,13 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--embed-activity", action="append", default=[], metavar="CSV",
                    help="native GaitDriver: embed this activity CSV as well (activity = its file name)")
     b.set_defaults(func=cmd_build_fmu)
+    f = _command(sub, "fmu-input", "an activity as fmpy's input file (fmpy simulate HipWear.fmu --input-file F)")
+    f.add_argument("--activity", required=True, help="shipped activity name or activity CSV")
+    f.add_argument("--cycles", type=_count, default=1, help="cycles to write (default 1)")
+    f.add_argument("--steps-per-cycle", type=_count, help="equal steps per cycle (default: the activity's samples)")
+    f.add_argument("--side", choices=["left", "right"], help="mirror to this hip first (default: the activity's)")
+    f.add_argument("--output", required=True, help="input CSV to write")
+    f.set_defaults(func=cmd_fmu_input)
     return p
 
 

@@ -6,7 +6,8 @@ import math
 from ..io.activities import load_activity
 from ..errors import ParameterError
 from ..model.parameters import Parameters
-from ..io.config import angles_in_radians, read_toml
+from ..io.config import Field, angles_in_radians, read_toml
+from ..model.limits import MAX_LOAD
 from ..io.files import resolve_in
 
 
@@ -103,8 +104,13 @@ TOP_KEYS: dict[str, type | tuple[type, ...]] = {"activity": str, "cycles": (int,
                                                 "update_every": (int, float), "calibration": dict}
 
 
-#: keys of the [calibration] table (hipwear calibrate-contact)
-CALIBRATION_KEYS = ("load_max", "load_step", "n_theta", "n_thickness", "n_head", "head")
+#: the [calibration] table of calibrate-contact, declared once: its keys, types and ranges (checked by
+#: hipwear.io.config.check_table, as the options of the same names)
+CALIBRATION_TABLE = {"load_max": Field("number", 1e-9, MAX_LOAD, "N"),
+                     "load_step": Field("number", 1e-9, MAX_LOAD, "N"),
+                     "n_theta": Field("integer", 8, 1440), "n_thickness": Field("integer", 2, 128),
+                     "n_head": Field("integer", 2, 256), "head": Field("choice", choices=("rigid", "elastic"))}
+CALIBRATION_KEYS = tuple(CALIBRATION_TABLE)
 
 
 def _setup(args, default_activity: str = "iso14242-1") -> tuple:

@@ -8,7 +8,8 @@ from ..errors import ParameterError
 from ..model.parameters import Parameters
 from ..errors import WorkLimitError
 from ..model.limits import MAX_FE_LOADS, MAX_LOAD
-from .common import NOTES, _check_outputs, _config
+from ..io.config import check_table
+from .common import CALIBRATION_TABLE, NOTES, _check_outputs, _config
 
 
 def cmd_import_opensim(args) -> int:
@@ -62,13 +63,23 @@ def cmd_export(args) -> int:
     return 0
 
 
+#: the calibrate-contact options' defaults (a [calibration] value given in the file wins over them)
+DEFAULTS = {"head": "rigid", "n_theta": 180, "n_thickness": 16, "n_head": 24}
+
+
 def cmd_calibrate_contact(args) -> int:
     """FE calibration of the fitted contact law for the implant of a configuration."""
     from ..studies.calibration import write_fe_table
     from ..model.contact.fe import FEMeshSpec
     params_map, top = _config(args.config)
     params = Parameters.from_mapping(params_map)
-    cal = top.get("calibration", {})
+    merged = {"load_max": 3000.0, "load_step": 100.0, **top.get("calibration", {})}
+    for key in ("load_max", "load_step", "head", "n_theta", "n_thickness", "n_head"):   # an option wins
+        given = getattr(args, key)
+        if given is not None and not (key in ("head", "n_theta", "n_thickness", "n_head") and key in merged
+                                      and given == DEFAULTS[key]):
+            merged[key] = given
+    cal = check_table(merged, CALIBRATION_TABLE, "the calibration ([calibration] table or options)")
     load_max = float(args.load_max if args.load_max is not None else cal.get("load_max", 3000.0))
     load_step = float(args.load_step if args.load_step is not None else cal.get("load_step", 100.0))
     if not (math.isfinite(load_max) and 0 < load_max <= MAX_LOAD):

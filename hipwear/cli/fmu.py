@@ -88,3 +88,19 @@ def cmd_build_fmu(args) -> int:
                              str(args.fmi) if args.fmi == 3 else ", ".join(args.calibration), str(exc)) from None
     print(f"wrote {path}")
     return 0
+
+
+def cmd_fmu_input(args) -> int:
+    """An activity as fmpy's input file, for `fmpy simulate HipWear.fmu --input-file F`."""
+    from ..fmi.cosim import write_input_csv
+    from ..io.activities import load_activity
+    _check_outputs(args, files=("output",))
+    act = load_activity(args.activity)
+    if args.side:
+        act = act.for_side(args.side)
+    path = write_input_csv(act, args.output, cycles=args.cycles, steps_per_cycle=args.steps_per_cycle)
+    stop = args.cycles * act.period
+    print(f"wrote {path}: {args.cycles} cycle(s) of {act.name} for a {act.side} hip; run it with\n"
+          f"  fmpy simulate dist/HipWear.fmu --input-file {path} --stop-time {stop!r} "
+          f"--output-interval {act.period / act.size!r} --start-values side {act.side} cycle_period {act.period!r}")
+    return 0

@@ -32,8 +32,8 @@ def commands_markdown() -> str:
     p = parser()
     out = ["# Command reference", "",
            "Generated from the parsers by `python -m hipwear.cli.reference --write` (checked by the tests). "
-           "`hipwear --version` prints the version; `-q/--quiet` and `-v/--verbose` before the command say "
-           "less or more; an output given as `-` goes to standard output.", ""]
+           "`hipwear --version` prints the version; `-q/--quiet` and `-v/--verbose`, before or after the "
+           "command, say less or more; `run --json -` writes the summary JSON to standard output.", ""]
     for name, sp in _subparsers(p).items():
         out += [f"## hipwear {name}", "", sp.description or "", "", "```", sp.format_usage().strip(), "```", ""]
         rows = []

@@ -35,6 +35,21 @@ def input_signal(activity: Activity, cycles: int, steps_per_cycle: int | None = 
     return sig
 
 
+def write_input_csv(activity: Activity, path: str | Path, cycles: int = 1, steps_per_cycle: int | None = None) -> Path:
+    """The activity as fmpy's input file (`fmpy simulate HipWear.fmu --input-file F`): a header
+    `time,load_x,...,omega_z` and one row per sample over `cycles` periods, with a closing row, SI.
+    Mirror the activity to the FMU's side first (activity.for_side) if it is for the other hip."""
+    from ..io.files import atomic_write
+    sig = input_signal(activity, cycles, steps_per_cycle)
+    p = Path(path)
+    with atomic_write(p) as tmp:
+        with tmp.open("w", encoding="utf-8", newline="") as fh:
+            fh.write(",".join(sig.dtype.names or ()) + "\n")
+            for row in sig:
+                fh.write(",".join(repr(float(x)) for x in row) + "\n")
+    return p
+
+
 def start_values(params: Parameters | None = None, **extra) -> dict:
     """FMU start values for every core parameter (names are the FMU's), plus extra FMU parameters."""
     out = dict((params or Parameters()).to_dict())

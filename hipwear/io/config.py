@@ -4,6 +4,7 @@ from __future__ import annotations
 import math
 import re
 import tomllib
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -48,3 +49,38 @@ def parameters_from_toml(path: str | Path) -> Parameters:
     data = read_toml(path)
     table = data.get("parameters", {k: v for k, v in data.items() if not isinstance(v, dict)})
     return Parameters.from_mapping(angles_in_radians(table, str(path)))
+
+
+@dataclass(frozen=True)
+class Field:
+    """One key of a table in a file: its kind ("number", "integer" or "choice"), its closed range
+    [low, high] (numbers) or its choices, and its unit."""
+
+    kind: str
+    low: float = -math.inf
+    high: float = math.inf
+    unit: str = ""
+    choices: tuple[str, ...] = ()
+
+
+def check_table(values: dict[str, Any], spec: dict[str, Field], where: str) -> dict[str, Any]:
+    """The table's values checked against its declaration: unknown keys, wrong types and values out
+    of range are refused with one ParameterError naming the key, its value and what is valid;
+    returns the values with integers as int."""
+    out = dict(values)
+    for key, value in values.items():
+        f = spec.get(key)
+        if f is None:
+            raise ParameterError(key, value, f"a key of {where}: {', '.join(spec)}")
+        if f.kind == "choice":
+            if value not in f.choices:
+                raise ParameterError(key, value, "one of " + ", ".join(repr(c) for c in f.choices) + f" (in {where})")
+            continue
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+        if f.kind == "integer":
+            ok = ok and float(value).is_integer()
+        if not ok or not (f.low <= value <= f.high):
+            kind = "an integer" if f.kind == "integer" else "a number"
+            raise ParameterError(key, value, f"{kind} in [{f.low:g}, {f.high:g}] (in {where})", f.unit)
+        out[key] = int(value) if f.kind == "integer" else float(value)
+    return out

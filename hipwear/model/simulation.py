@@ -93,8 +93,9 @@ class Result:
         """Laws whose wear depth after `cycles` reaches the cup thickness somewhere."""
         return [law for law in self.laws if self.wear_depth_max(law) >= self.params.cup_thickness]
 
+    @property
     def cross_shear_mean(self) -> float:
-        """Area-weighted mean CS over the nodes in contact [-]."""
+        """Area-weighted mean CS over the nodes in contact [-] (an attribute, as cycle, cycles, laws)."""
         t = self.cycle.touched
         a = self.mesh.area[t]
         return float(self.cycle.cross_shear[t] @ a / a.sum()) if t.any() else 0.0
@@ -109,7 +110,7 @@ class Result:
                            "worn_through": self.wear_depth_max(law) >= self.params.cup_thickness}
                      for law in self.laws},
             "worn_through_laws": self.worn_through(),
-            "cross_shear_mean": self.cross_shear_mean(),
+            "cross_shear_mean": self.cross_shear_mean,
             "contact_pressure_max_pa": float(c.trace_p_max.max(initial=0.0)),
             "contact_semi_angle_max_rad": float(c.trace_psi_max.max(initial=0.0)),
             "contact_area_max_m2": float(c.trace_contact_area.max(initial=0.0)),

@@ -49,7 +49,7 @@ def rows(cases: Sequence[Case], results: Sequence[Result]) -> list[dict]:
             out.append({"case": case.label, "law": law,
                         "h_max_mm_per_Mc": 1e3 * res.wear_depth_max(law),
                         "V_mm3_per_Mc": 1e9 * res.wear_volume(law),
-                        "cs_mean": res.cross_shear_mean(),
+                        "cs_mean": res.cross_shear_mean,
                         "p_max_MPa": res.summary()["contact_pressure_max_pa"] / 1e6,
                         "edge_loading_fraction": res.cycle.edge_loading_fraction})
     return out

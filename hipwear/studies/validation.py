@@ -66,7 +66,7 @@ def rows() -> list[Row]:
     for comps in ((False, True, False), (False, True, True), (True, True, True)):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", HipwearWarning)
-            cs.append(simulate(act.with_components(omega=comps), prm).cross_shear_mean())
+            cs.append(simulate(act.with_components(omega=comps), prm).cross_shear_mean)
     out.append(Row("mean CS_s, omega_y / omega_y + omega_z / full omega (in vivo)", "0 / 0.034 / 0.172",
                    " / ".join(f"{c:.3f}" for c in cs), "hipwear sensitivity kinematics",
                    ("agrees in trend" if cs[0] < cs[1] < cs[2] else "disagrees in trend")
