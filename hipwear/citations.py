@@ -167,6 +167,18 @@ for _ref in (
               "Journal of Biomechanics 34, 859-871", 2001, "10.1016/S0021-9290(01)00040-9",
               "the average patient's in-vivo peak hip contact force when walking at about 4 km/h, 238 % of body "
               "weight, to which bergmann-walking is scaled"),
+    Reference("bergmann2016", "G. Bergmann, A. Bender, J. Dymke, G. Duda, P. Damm",
+              "Standardized loads acting in hip implants", "PLoS ONE 11(5), e0155612", 2016,
+              "10.1371/journal.pone.0155612",
+              "the measured walking peaks of 10 instrumented-hip patients (OrthoLoad) that the in-vivo load "
+              "direction is compared with (models/reference/orthoload-walking-peaks.csv)"),
+    Reference("fischer2021", "M.C.M. Fischer et al.",
+              "Effect of the underlying cadaver data and patient-specific adaptation of the femur and pelvis on "
+              "the prediction of the hip joint force estimated using static models",
+              "Journal of Biomechanics; its software and data: HipJointForceModel, GitHub "
+              "RWTHmediTEC/HipJointForceModel (EUPL-1.2), commit 5741ab16", 2021, "10.1016/j.jbiomech.2021.110526",
+              "the peak-window means of the OrthoLoad walking forces (data/OrthoLoad/Forces) and their "
+              "extraction rule (createOrthoLoadForceData.m)"),
     Reference("kinkel2009", "S. Kinkel, N. Wollmerstedt, J.A. Kleinhans, C. Hendrich, C. Heisel",
               "Patient activity after total hip arthroplasty declines with advancing age",
               "Clinical Orthopaedics and Related Research 467(8), 2053-2058", 2009, "10.1007/s11999-009-0756-3",

@@ -149,6 +149,22 @@ def _cycle(t: NDArray, x: NDArray, t0: float, t1: float, samples: int) -> NDArra
     return y - drift
 
 
+def hip_angles(coordinates: Storage, side: str, cycle: tuple[float, float], samples: int) -> NDArray[np.float64]:
+    """(samples, 3) hip flexion, adduction and rotation [rad] of one cycle [T0, T1), on the samples of
+    `import_opensim` (the same resampling and drift removal): the femur's orientation in the pelvis
+    is rotation_from_angles(q, HIP_AXES[side]) (hipwear.model.kinematics)."""
+    s = SIDE_SUFFIX[side]
+    acols = [f"hip_flexion_{s}", f"hip_adduction_{s}", f"hip_rotation_{s}"]
+    missing = [c for c in acols if c not in coordinates.columns]
+    if missing:
+        raise ActivityError(f"{coordinates.path}: no column {missing[0]!r}: hipwear needs the hip coordinates "
+                            f"hip_flexion_{s}, hip_adduction_{s} and hip_rotation_{s}")
+    angles = np.column_stack([coordinates.column(c) for c in acols])
+    if coordinates.in_degrees:
+        angles = np.radians(angles)
+    return _cycle(coordinates.time, angles, float(cycle[0]), float(cycle[1]), samples)
+
+
 def import_opensim(reaction: str | Path, coordinates: str | Path, side: str,
                    cycle: tuple[float, float] | None = None, samples: int = 100, name: str | None = None,
                    reader: str = "builtin") -> Activity:
@@ -170,10 +186,6 @@ def import_opensim(reaction: str | Path, coordinates: str | Path, side: str,
         raise ActivityError(f"{rea.path}: no column {missing[0]!r}: hipwear needs the hip_{s} reaction on the femur "
                             "expressed in the pelvis frame (JointReaction: express_in_frame pelvis)")
     force = np.column_stack([rea.column(c) for c in fcols])
-    acols = [f"hip_flexion_{s}", f"hip_adduction_{s}", f"hip_rotation_{s}"]
-    angles = np.column_stack([coo.column(c) for c in acols])
-    if coo.in_degrees:
-        angles = np.radians(angles)
     if cycle is None:
         cycle = detect_cycle(coo, side)
     t0, t1 = map(float, cycle)
@@ -181,7 +193,7 @@ def import_opensim(reaction: str | Path, coordinates: str | Path, side: str,
         raise ActivityError(f"cycle = ({t0:g}, {t1:g}) s is invalid: valid is T1 > T0")
     period = t1 - t0
     load_os = -_cycle(rea.time, force, t0, t1, samples)           # force of the head on the cup
-    q = _cycle(coo.time, angles, t0, t1, samples)
+    q = hip_angles(coo, side, (t0, t1), samples)
     times = period * np.arange(samples) / samples
     omega_os = angular_velocity_from_angles(times, q, HIP_AXES[side], periodic=True)
     load = load_os @ OPENSIM_TO_HIPWEAR.T

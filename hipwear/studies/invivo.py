@@ -1,0 +1,152 @@
+"""Where the in-vivo load points: measured patients' walking peaks beside an activity's (issue 25).
+
+The measured reference is models/reference/orthoload-walking-peaks.csv: 10 patients with
+instrumented hips (OrthoLoad, Bergmann et al. 2016), the force at the walking peak as extracted by
+RWTHmediTEC/HipJointForceModel (mean over +-2.5 % of the cycle around the first peak of the
+resultant reaching 75 % of the cycle's maximum, prominence 10 %BW), in OrthoLoad's femur-fixed frame
+of a right hip: x lateral, y anterior, z superior, the force acting on the femoral head.
+
+An activity's load is in hipwear's pelvis frame (docs/model.md, section 3) and presses the head into
+the cup. To compare it in the same frame, `femur_frame_force` turns it into the force on the head
+and rotates it into the femur with the hip angles of the same samples (the gait2392 femur frame,
+parallel to the pelvis at zero angles: x anterior, y superior, z to the right; its lateral axis is
++z for a right femur and -z for a left one, so a left hip is mirrored to a right one as OrthoLoad
+does). The gait2392 femur frame and OrthoLoad's are both femur-fixed with z (OrthoLoad) along the
+shaft; that they coincide is an approximation of a few degrees, not a registration.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..errors import ActivityError
+from ..io.opensim import HIP_AXES, OPENSIM_TO_HIPWEAR
+from ..model.kinematics import rotation_from_angles
+
+#: the peak-window rule of RWTHmediTEC/HipJointForceModel's createOrthoLoadForceData.m (Walking)
+PEAK_HEIGHT_OF_MAX = 0.75
+PEAK_PROMINENCE_BW = 0.10
+PEAK_HALF_WINDOW = 0.025
+
+
+@dataclass(frozen=True)
+class MeasuredPeaks:
+    """The measured patients' peak forces: unit vectors (lateral, anterior, superior) of the force on
+    the femoral head in OrthoLoad's right-femur frame, one row a patient."""
+    patients: tuple[str, ...]
+    body_weight: NDArray[np.float64]   # [N]
+    force_bw: NDArray[np.float64]      # (n, 3) [fraction of body weight]
+    references: tuple[str, ...]
+
+    @property
+    def shares(self) -> NDArray[np.float64]:
+        return self.force_bw / np.linalg.norm(self.force_bw, axis=1, keepdims=True)
+
+
+def reference_path() -> Path:
+    from ..io.data import models_dir
+    return models_dir() / "reference" / "orthoload-walking-peaks.csv"
+
+
+def measured_peaks(path: Path | None = None) -> MeasuredPeaks:
+    """Read the measured walking peaks (shipped reference, module docstring)."""
+    from ..citations import parse_keys
+    p = path or reference_path()
+    lines = p.read_text(encoding="utf-8").splitlines()
+    header = dict(line[2:].split(": ", 1) for line in lines if line.startswith("# ") and ": " in line)
+    rows = [line.split(",") for line in lines if line and not line.startswith("#")][1:]
+    if len(rows) < 3 or any(len(r) != 6 for r in rows):
+        raise ActivityError(f"{p}: expected a header row and rows of 6 values")
+    values = np.array([[float(x) for x in r[2:]] for r in rows])
+    return MeasuredPeaks(tuple(r[0] for r in rows), values[:, 0], values[:, 1:] / 100.0,
+                         parse_keys(header.get("references", ""), str(p)))
+
+
+def femur_frame_force(load: NDArray, angles: NDArray, side: str) -> NDArray[np.float64]:
+    """(n, 3) force on the femoral head in OrthoLoad's right-femur axes (lateral, anterior, superior)
+    from hipwear's load (pelvis frame, pressing the head into the cup) and the hip angles [rad] of the
+    same samples (hipwear.io.opensim.hip_angles)."""
+    if side not in HIP_AXES:
+        raise ActivityError(f"side = {side!r} is invalid: valid is 'left' or 'right'")
+    on_head_pelvis_os = -np.asarray(load, dtype=float) @ OPENSIM_TO_HIPWEAR   # hipwear -> OpenSim pelvis axes
+    femur = rotation_from_angles(angles, HIP_AXES[side]).inv().apply(on_head_pelvis_os)  # femur axes (OpenSim)
+    lateral = femur[:, 2] if side == "right" else -femur[:, 2]
+    return np.column_stack([lateral, femur[:, 0], femur[:, 1]])
+
+
+def peak_window(resultant: NDArray, body_weight: float) -> tuple[int, NDArray[np.intp]]:
+    """The sample of the first peak of the resultant reaching 75 % of its maximum (prominence
+    10 % of body weight) and the samples of the +-2.5 % window around it (periodic), as RWTH's rule."""
+    from scipy.signal import find_peaks
+    f = np.asarray(resultant, dtype=float)
+    n = f.size
+    peaks, _ = find_peaks(f, height=PEAK_HEIGHT_OF_MAX * f.max(), prominence=PEAK_PROMINENCE_BW * body_weight)
+    if peaks.size == 0:
+        raise ActivityError("the resultant load has no peak reaching 75 % of its maximum")
+    r = int(round(PEAK_HALF_WINDOW * n))
+    return int(peaks[0]), np.arange(peaks[0] - r + 1, peaks[0] + r + 1) % n
+
+
+def main_peaks(resultant: NDArray, count: int = 2) -> NDArray[np.intp]:
+    """The `count` highest local maxima of the resultant, in time order (a walk's two humps)."""
+    from scipy.signal import find_peaks
+    f = np.asarray(resultant, dtype=float)
+    peaks, props = find_peaks(f, prominence=0.05 * f.max())
+    return np.sort(peaks[np.argsort(props["prominences"])[::-1][:count]])
+
+
+@dataclass(frozen=True)
+class SurrogatePeaks:
+    """An activity's force on the head in the femur frame: at its two peaks (percent of the cycle,
+    |F| / body weight, unit vector) and at RWTH's peak window (percent, unit vector of the mean)."""
+    body_weight: float
+    peaks: list[tuple[float, float, NDArray[np.float64]]]
+    window: tuple[float, NDArray[np.float64]]
+
+
+def surrogate_peaks(body_weight: float | None = None) -> SurrogatePeaks:
+    """bergmann-walking's force on the head at its two peaks and at RWTH's peak window, in the femur
+    frame.
+    The hip angles are those of the shipped OpenSim trial the surrogate is built from."""
+    from ..io.activities import load_activity
+    from ..io.data import models_dir
+    from ..io.opensim import hip_angles, read_storage
+    from ..io.reference_cycles import BERGMANN_WALKING_BODY_WEIGHT, bergmann_walking
+    bw = BERGMANN_WALKING_BODY_WEIGHT if body_weight is None else float(body_weight)
+    act = bergmann_walking(bw)
+    t0, t1 = map(float, load_activity("opensim-gait2392-walk").meta["cycle_s"].split())  # the trial's cycle
+    coo = read_storage(models_dir() / "opensim" / "gait2392-walk" / "subject01_walk1_Kinematics.sto")
+    q = hip_angles(coo, act.side, (t0, t1), len(act.time))
+    f = femur_frame_force(act.load, q, act.side)
+    res = np.linalg.norm(f, axis=1)
+    unit = f / res[:, None]
+    k, window = peak_window(res, bw)
+    mean = f[window].mean(axis=0)
+    return SurrogatePeaks(bw, [(100.0 * i / res.size, float(res[i] / bw), unit[i]) for i in main_peaks(res)],
+                          (100.0 * k / res.size, mean / np.linalg.norm(mean)))
+
+
+def direction_table() -> str:
+    """The generated table of docs/validation.md: measured shares against the surrogate's."""
+    m = measured_peaks()
+    s = m.shares
+    sur = surrogate_peaks()
+    lines = ["| load direction (force on the head, femur frame) | lateral | anterior | superior | \\|F\\| / BW |",
+             "|---|---|---|---|---|",
+             f"| measured, {len(m.patients)} patients, RWTH peak window: range | "
+             + " | ".join(f"{s[:, c].min():+.2f} to {s[:, c].max():+.2f}" for c in range(3))
+             + f" | {np.linalg.norm(m.force_bw, axis=1).min():.2f} to {np.linalg.norm(m.force_bw, axis=1).max():.2f} |",
+             "| measured: mean | " + " | ".join(f"{v:+.2f}" for v in s.mean(axis=0))
+             + f" | {np.linalg.norm(m.force_bw, axis=1).mean():.2f} |"]
+    for pct, level, u in sur.peaks:
+        inside = all(s[:, c].min() <= u[c] <= s[:, c].max() for c in range(3))
+        lines.append(f"| `bergmann-walking` peak at {pct:.0f} % of the cycle ({'inside' if inside else 'outside'} "
+                     f"the measured range) | " + " | ".join(f"{v:+.2f}" for v in u) + f" | {level:.2f} |")
+    pct, u = sur.window
+    inside = all(s[:, c].min() <= u[c] <= s[:, c].max() for c in range(3))
+    lines.append(f"| `bergmann-walking`, RWTH peak window (picks {pct:.0f} %; {'inside' if inside else 'outside'}) | "
+                 + " | ".join(f"{v:+.2f}" for v in u) + " | |")
+    return "\n".join(lines)

@@ -1,0 +1,76 @@
+"""Issue 25 (1): the in-vivo load direction, measured patients against the surrogate, in one frame."""
+import numpy as np
+import pytest
+
+from hipwear.model.frames import mirror_vectors
+from hipwear.studies import invivo, validation
+
+
+def test_the_measured_reference_is_what_its_header_says():
+    m = invivo.measured_peaks()
+    assert len(m.patients) == 10 and set(m.references) == {"bergmann2016", "fischer2021"}
+    assert np.all((m.body_weight >= 300) & (m.body_weight <= 2000))  # the extraction script's own bounds
+    s = m.shares
+    # the force on the head points lateral, posterior-or-level and inferior, mostly inferior
+    assert np.all(s[:, 0] > 0) and np.all(s[:, 1] < 0) and np.all(s[:, 2] < -0.9)
+    assert np.allclose(np.linalg.norm(s, axis=1), 1.0)
+
+
+def test_the_femur_frame_keeps_the_magnitude_and_is_the_pelvis_frame_at_zero_angles():
+    rng = np.random.default_rng(1)
+    load = rng.normal(size=(50, 3)) * 1000
+    q = rng.uniform(-1, 1, size=(50, 3))
+    f = invivo.femur_frame_force(load, q, "right")
+    assert np.allclose(np.linalg.norm(f, axis=1), np.linalg.norm(load, axis=1))
+    # zero angles: hipwear pelvis (x anterior, y left, z superior) -> (lateral, anterior, superior) of a right hip
+    f0 = invivo.femur_frame_force(load, np.zeros_like(q), "right")
+    assert np.allclose(f0, -np.column_stack([-load[:, 1], load[:, 0], load[:, 2]]))
+
+
+def test_a_left_hip_is_the_mirror_of_a_right_one():
+    rng = np.random.default_rng(2)
+    load = rng.normal(size=(40, 3)) * 1000
+    q = rng.uniform(-1, 1, size=(40, 3))  # the same coordinate values are the mirrored motion
+    assert np.allclose(invivo.femur_frame_force(load, q, "right"),
+                       invivo.femur_frame_force(mirror_vectors(load), q, "left"))
+
+
+def test_a_flexed_femur_sees_a_vertical_load_tilted_by_the_flexion():
+    flex = np.radians(30.0)
+    f = invivo.femur_frame_force(np.array([[0.0, 0.0, 1.0]]), np.array([[flex, 0.0, 0.0]]), "right")[0]
+    # pressing the head up into the cup = force on the head straight down in the pelvis; the femur,
+    # flexed by 30 deg, sees it tilted towards its posterior axis by 30 deg
+    assert f == pytest.approx([0.0, -np.sin(flex), -np.cos(flex)], abs=1e-12)
+
+
+@pytest.mark.parametrize("first,picked", [(0.70, 1), (0.80, 0)])
+def test_the_peak_window_rule_picks_the_first_peak_reaching_75_percent(first, picked):
+    n = 200
+    s = np.arange(n) / n
+    f = first * np.exp(-((s - 0.15) / 0.04) ** 2) + np.exp(-((s - 0.5) / 0.04) ** 2)  # humps of first and 1
+    k, window = invivo.peak_window(f, body_weight=1.0)
+    assert k == int(round(n * (0.15, 0.5)[picked]))
+    assert window.size == 2 * round(0.025 * n) and k in window
+
+
+def test_the_validation_page_holds_the_direction_table_the_code_computes():
+    page = validation.page_path().read_text(encoding="utf-8")
+    assert validation.page_table(page, validation.DIRECTION_BEGIN, validation.DIRECTION_END) == \
+        invivo.direction_table()
+
+
+def test_what_the_page_says_of_the_surrogate_holds():
+    s = invivo.measured_peaks().shares
+    sur = invivo.surrogate_peaks()
+    # "leans further posterior than any patient's at both of its peaks"
+    assert all(u[1] < s[:, 1].min() for _, _, u in sur.peaks)
+    # "by RWTH's rule its dominant peak is the second one"
+    assert sur.window[0] == pytest.approx(sur.peaks[1][0])
+
+
+@pytest.mark.xfail(strict=True, reason="issue 25 open: the in-vivo surrogate's direction is not yet "
+                                       "built to follow the measured patients")
+def test_the_surrogate_points_as_the_measured_patients_at_both_peaks():
+    s = invivo.measured_peaks().shares
+    for _, _, u in invivo.surrogate_peaks().peaks:
+        assert all(s[:, c].min() <= u[c] <= s[:, c].max() for c in range(3))
