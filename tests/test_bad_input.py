@@ -698,3 +698,25 @@ def test_export_figures_take_the_maps_files_own_cycle_count(tmp_path):
     from hipwear.io.output import maps_cycles
     assert main(["run", "--activity", "iso14242-1", "--cycles", "5e6", "--maps", str(tmp_path / "m.csv")]) == 0
     assert maps_cycles(tmp_path / "m.csv") == 5e6
+
+
+# --------------------------------------------------------------------------- import-loads (issue 26)
+@pytest.mark.parametrize("header,extra,fragment", [
+    ("time [s],F_lateral [N],load_y [N],F_superior [N]", [], "two frames"),
+    ("time [s],F_lateral [kN],F_anterior [kN],F_superior [kN]", [], "valid is one of N, %BW"),
+    ("time [s],F_lateral [%BW],F_anterior [%BW],F_superior [%BW]", [], "body weight"),
+    ("cycle [%],F_lateral [N],F_anterior [N],F_superior [N]", [], "valid is one cycle, 0 to 100"),
+    ("time [s],F_lateral [N],F_anterior [N],F_superior [N]", ["--side", "left"], "side 'right' in its header"),
+    ("time [s],F_lateral [N],F_anterior [N],F_superior [N]", ["--cycle", "0.1", "0.9"], "outside the data's time"),
+])
+def test_import_loads_files(tmp_path, capsys, header, extra, fragment):
+    from hipwear.io.data import models_dir
+    f = tmp_path / "force.csv"
+    f.write_text("# side: right\n" + header + "\n" + "\n".join(f"{0.5 + 0.1 * k},30,-10,-250" for k in range(15)))
+    kin = models_dir() / "opensim" / "gait2392-walk" / "subject01_walk1_Kinematics.sto"
+    argv = ["import-loads", "--force", str(f), "--kinematics", str(kin), "--acts-on", "head",
+            "--output", str(tmp_path / "a.csv")]
+    argv += extra + (["--side", "right"] if "--side" not in extra else [])
+    argv += ["--cycle", "0.6", "1.8"] if "--cycle" not in extra else []
+    cli_error(capsys, argv, str(f) if fragment != "outside the data's time" else "cycle", fragment)
+    assert not (tmp_path / "a.csv").exists()

@@ -189,7 +189,7 @@ def test_export_from_the_fmu_result_file(fmu_path, iso, tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("script", ["opensim_walk_fmu.py", "ssp_gait_driver.py", "paraview_export.py",
-                                    "fmi3_wear_map.py"])
+                                    "fmi3_wear_map.py", "own_data_daily_life.py"])
 def test_examples_run(script, tmp_path):
     r = subprocess.run([sys.executable, str(ROOT / "examples" / script), str(tmp_path)], capture_output=True,
                        text=True, timeout=600)

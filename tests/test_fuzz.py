@@ -230,6 +230,8 @@ OPTIONS = {
     "export": ["--maps", "--vtk", "--figures", "--cycles", "--config"],
     "make-activity": ["--body-weight", "--output"],
     "import-opensim": ["--reaction", "--coordinates", "--side", "--cycle", "--output", "--samples"],
+    "import-loads": ["--force", "--kinematics", "--side", "--acts-on", "--body-weight", "--cycle", "--output",
+                     "--samples"],
 }
 VALUES = st.sampled_from(["iso14242-1", "prosim", "nosuch", "0", "-1", "2.5", "1e6", "1e300", "nan", "inf", "x",
                           "/dev/null", "/dev/full", "-", ".", "", "out.json", "left", "1e-6", "liu_cross_shear"])
@@ -253,3 +255,46 @@ def test_command_lines(cmd, data, tmp_path_factory, capsys, monkeypatch):
     assert code in (0, 2), (argv, code, err[-500:])
     assert "Traceback" not in err, (argv, err[-1500:])
     assert os.path.exists("/dev/null") and not os.path.isfile("/dev/full")   # devices stay devices
+
+
+@st.composite
+def force_tables(draw):
+    """A user's force table (hipwear.io.loads): frames, units, time columns and values, valid and broken."""
+    lines = []
+    if draw(st.booleans()):
+        lines.append(f"# side: {draw(st.sampled_from(['left', 'right', 'up']))}")
+    xname = draw(st.sampled_from(["time [s]", "cycle [%]", "time [ms]", "t"]))
+    names = draw(st.sampled_from([("F_lateral", "F_anterior", "F_superior"), ("load_x", "load_y", "load_z"),
+                                  ("F_lateral", "load_y", "F_superior"), ("fx", "fy", "fz")]))
+    unit = draw(st.sampled_from(["N", "%BW", "kN", ""]))
+    lines.append(",".join([xname] + [f"{n} [{unit}]" if unit else n for n in names]))
+    n = draw(st.integers(0, 40))
+    start, span = draw(st.sampled_from([(0.0, 100.0), (0.5, 1.5), (0.6, 1.3), (0.0, 3.0)]))
+    for k in range(n):
+        x = start + span * k / max(n - 1, 1)
+        cells = [repr(x)] + [str(draw(csv_cell())) for _ in range(3)]
+        lines.append(",".join(cells[:draw(st.integers(2, 5))]) if draw(st.integers(0, 9)) == 0 else ",".join(cells))
+    return "\n".join(lines) + "\n"
+
+
+@FUZZ
+@given(text=force_tables(), side=st.sampled_from(["left", "right"]), acts_on=st.sampled_from(["head", "cup"]),
+       body_weight=st.one_of(st.none(), st.sampled_from([760.0, 50.0, float("nan")])),
+       cycle=st.one_of(st.none(), st.sampled_from([(0.6183, 1.8533), (0.7, 0.7), (0.0, 9.0)])))
+def test_force_tables(text, side, acts_on, body_weight, cycle, tmp_path_factory):
+    from hipwear.io.data import models_dir
+    from hipwear.io.loads import import_loads
+    p = tmp_path_factory.mktemp("force") / "f.csv"
+    p.write_text(text)
+    kin = models_dir() / "opensim" / "gait2392-walk" / "subject01_walk1_Kinematics.sto"
+    try:
+        act = import_loads(p, kin, side, acts_on, body_weight=body_weight, cycle=cycle)
+    except hw.HipwearError as exc:
+        assert "\n" not in str(exc)
+        return
+    assert np.all(np.isfinite(act.load)) and np.all(np.isfinite(act.omega)) and act.period > 0
+    try:
+        res = hw.simulate(act, COARSE, work_limit=1e8)
+    except hw.HipwearError:
+        return
+    physical(res)

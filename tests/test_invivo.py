@@ -2,6 +2,7 @@
 import numpy as np
 import pytest
 
+from hipwear.io.loads import load_to_femur
 from hipwear.model.frames import mirror_vectors
 from hipwear.studies import invivo, validation
 
@@ -20,10 +21,10 @@ def test_the_femur_frame_keeps_the_magnitude_and_is_the_pelvis_frame_at_zero_ang
     rng = np.random.default_rng(1)
     load = rng.normal(size=(50, 3)) * 1000
     q = rng.uniform(-1, 1, size=(50, 3))
-    f = invivo.femur_frame_force(load, q, "right")
+    f = load_to_femur(load, q, "right")
     assert np.allclose(np.linalg.norm(f, axis=1), np.linalg.norm(load, axis=1))
     # zero angles: hipwear pelvis (x anterior, y left, z superior) -> (lateral, anterior, superior) of a right hip
-    f0 = invivo.femur_frame_force(load, np.zeros_like(q), "right")
+    f0 = load_to_femur(load, np.zeros_like(q), "right")
     assert np.allclose(f0, -np.column_stack([-load[:, 1], load[:, 0], load[:, 2]]))
 
 
@@ -31,13 +32,13 @@ def test_a_left_hip_is_the_mirror_of_a_right_one():
     rng = np.random.default_rng(2)
     load = rng.normal(size=(40, 3)) * 1000
     q = rng.uniform(-1, 1, size=(40, 3))  # the same coordinate values are the mirrored motion
-    assert np.allclose(invivo.femur_frame_force(load, q, "right"),
-                       invivo.femur_frame_force(mirror_vectors(load), q, "left"))
+    assert np.allclose(load_to_femur(load, q, "right"),
+                       load_to_femur(mirror_vectors(load), q, "left"))
 
 
 def test_a_flexed_femur_sees_a_vertical_load_tilted_by_the_flexion():
     flex = np.radians(30.0)
-    f = invivo.femur_frame_force(np.array([[0.0, 0.0, 1.0]]), np.array([[flex, 0.0, 0.0]]), "right")[0]
+    f = load_to_femur(np.array([[0.0, 0.0, 1.0]]), np.array([[flex, 0.0, 0.0]]), "right")[0]
     # pressing the head up into the cup = force on the head straight down in the pelvis; the femur,
     # flexed by 30 deg, sees it tilted towards its posterior axis by 30 deg
     assert f == pytest.approx([0.0, -np.sin(flex), -np.cos(flex)], abs=1e-12)

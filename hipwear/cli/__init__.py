@@ -11,6 +11,7 @@
     hipwear calibrate-contact [--config TOML] [--output CSV] [--load-max 3000] [--load-step 100] [--head rigid]
     hipwear export --maps maps.csv [--vtk cup.vtk] [--figures DIR]
     hipwear import-opensim --reaction F --coordinates F --side right [--cycle T0 T1] --output activity.csv
+    hipwear import-loads --force F --kinematics F --side right --acts-on head [--body-weight N] --output activity.csv
     hipwear cosimulate [--activity iso14242-1] [--fmu dist/HipWear.fmu] [--output out]   (the main job)
 
 A run configuration is TOML: a [parameters] table with the core parameter names (SI), and
@@ -30,7 +31,8 @@ from .run import cmd_run
 from .studies import (cmd_compare_activities, cmd_compare_cs, cmd_compare_kc, cmd_compare_laws, cmd_daily_life,
                       cmd_sensitivity)
 from .fmu import cmd_build_fmu, cmd_cosimulate, cmd_fmu_input
-from .data import cmd_calibrate_contact, cmd_export, cmd_import_opensim, cmd_make_activity, cmd_sweep
+from .data import (cmd_calibrate_contact, cmd_export, cmd_import_loads, cmd_import_opensim, cmd_make_activity,
+                   cmd_sweep)
 
 
 #: one example per command, shown by `hipwear COMMAND --help` and in docs/commands.md
@@ -45,6 +47,8 @@ EXAMPLES = {
     "cosimulate": "hipwear cosimulate --activity iso14242-1 --output out",
     "import-opensim": "hipwear import-opensim --reaction walk_JointReaction.sto --coordinates walk_ik.mot "
                       "--side right --output walk.csv",
+    "import-loads": "hipwear import-loads --force H1_walking.csv --kinematics walk_ik.mot --side left --acts-on head "
+                    "--body-weight 760 --cycle 0.62 1.85 --output walk.csv",
     "make-activity": "hipwear make-activity bergmann-walking --body-weight 700 --output walk700.csv",
     "export": "hipwear export --maps out/fmu_maps.csv --figures out/figures",
     "calibrate-contact": "hipwear calibrate-contact --config implant.toml --output implant.csv",
@@ -158,6 +162,24 @@ def parser() -> argparse.ArgumentParser:
                    help="read the files directly (default) or through the opensim package's API")
     o.add_argument("--output", required=True, help="activity CSV to write")
     o.set_defaults(func=cmd_import_opensim)
+    il = _command(sub, "import-loads",
+                  "a hip contact force (femur or pelvis frame) + hip kinematics to an activity CSV")
+    il.add_argument("--force", required=True,
+                    help="force table: 'time [s]' or 'cycle [%%]' and F_lateral, F_anterior, F_superior (femur "
+                         "frame) or load_x, load_y, load_z (pelvis frame), in N or %%BW")
+    il.add_argument("--kinematics", required=True,
+                    help="OpenSim IK .mot/.sto, or a table of time [s], flexion, adduction, rotation [deg|rad]")
+    il.add_argument("--side", required=True, choices=["left", "right"], help="the hip both files are for")
+    il.add_argument("--acts-on", required=True, choices=["head", "cup"],
+                    help="the force acts on the head (OrthoLoad) or on the cup (hipwear's load)")
+    il.add_argument("--body-weight", type=_positive, help="body weight [N] (needed for forces in %%BW)")
+    il.add_argument("--cycle", nargs=2, type=float, metavar=("T0", "T1"),
+                    help="the cycle [s] on the files' time (default: detected from a .mot's knee angle)")
+    il.add_argument("--samples", type=_count, default=100, help="samples per cycle (default 100)")
+    il.add_argument("--name", help="activity name")
+    il.add_argument("--license", help="terms of the source data, written into the file")
+    il.add_argument("--output", required=True, help="activity CSV to write")
+    il.set_defaults(func=cmd_import_loads)
     m = _command(sub, "make-activity", "bergmann-walking at another body weight, as an activity CSV")
     m.add_argument("name", choices=["bergmann-walking"])
     m.add_argument("--body-weight", type=_positive, required=True, help="body weight [N] (the shipped file: 840)")

@@ -34,7 +34,8 @@ def _positive(text: str) -> float:
 
 
 #: the options that name files a command reads (an output may never be one of them)
-INPUT_OPTIONS = ("activity", "config", "mix", "reaction", "coordinates", "calibration", "embed_activity")
+INPUT_OPTIONS = ("activity", "config", "mix", "reaction", "coordinates", "calibration", "embed_activity", "force",
+                 "kinematics")
 
 
 def _check_outputs(args, files: tuple[str, ...] = (), folders: tuple[str, ...] = ()) -> None:

@@ -137,7 +137,7 @@ def detect_cycle(coordinates: Storage, side: str) -> tuple[float, float]:
     return float(hs[0]), float(hs[1])
 
 
-def _cycle(t: NDArray, x: NDArray, t0: float, t1: float, samples: int) -> NDArray:
+def resample_cycle(t: NDArray, x: NDArray, t0: float, t1: float, samples: int) -> NDArray:
     """x resampled on [t0, t1) with `samples` uniform samples, end-to-start drift removed."""
     grid = t0 + (t1 - t0) * np.arange(samples) / samples
     if t0 < t[0] - 1e-12 or t1 > t[-1] + 1e-12:
@@ -162,7 +162,7 @@ def hip_angles(coordinates: Storage, side: str, cycle: tuple[float, float], samp
     angles = np.column_stack([coordinates.column(c) for c in acols])
     if coordinates.in_degrees:
         angles = np.radians(angles)
-    return _cycle(coordinates.time, angles, float(cycle[0]), float(cycle[1]), samples)
+    return resample_cycle(coordinates.time, angles, float(cycle[0]), float(cycle[1]), samples)
 
 
 def import_opensim(reaction: str | Path, coordinates: str | Path, side: str,
@@ -192,7 +192,7 @@ def import_opensim(reaction: str | Path, coordinates: str | Path, side: str,
     if not t1 > t0:
         raise ActivityError(f"cycle = ({t0:g}, {t1:g}) s is invalid: valid is T1 > T0")
     period = t1 - t0
-    load_os = -_cycle(rea.time, force, t0, t1, samples)           # force of the head on the cup
+    load_os = -resample_cycle(rea.time, force, t0, t1, samples)           # force of the head on the cup
     q = hip_angles(coo, side, (t0, t1), samples)
     times = period * np.arange(samples) / samples
     omega_os = angular_velocity_from_angles(times, q, HIP_AXES[side], periodic=True)

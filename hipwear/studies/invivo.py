@@ -7,12 +7,12 @@ resultant reaching 75 % of the cycle's maximum, prominence 10 %BW), in OrthoLoad
 of a right hip: x lateral, y anterior, z superior, the force acting on the femoral head.
 
 An activity's load is in hipwear's pelvis frame (docs/model.md, section 3) and presses the head into
-the cup. To compare it in the same frame, `femur_frame_force` turns it into the force on the head
-and rotates it into the femur with the hip angles of the same samples (the gait2392 femur frame,
-parallel to the pelvis at zero angles: x anterior, y superior, z to the right; its lateral axis is
-+z for a right femur and -z for a left one, so a left hip is mirrored to a right one as OrthoLoad
-does). The gait2392 femur frame and OrthoLoad's are both femur-fixed with z (OrthoLoad) along the
-shaft; that they coincide is an approximation of a few degrees, not a registration.
+the cup. To compare it in the same frame, `hipwear.io.loads.load_to_femur` turns it into the force
+on the head and rotates it into the femur with the hip angles of the same samples (the gait2392
+femur frame, parallel to the pelvis at zero angles, with its lateral axis positive for either side,
+so a left hip is mirrored to a right one as OrthoLoad does). The gait2392 femur frame and
+OrthoLoad's are both femur-fixed with their vertical axis near the shaft; taking them as one is an
+approximation, not a registration of the two.
 """
 from __future__ import annotations
 
@@ -23,8 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import ActivityError
-from ..io.opensim import HIP_AXES, OPENSIM_TO_HIPWEAR
-from ..model.kinematics import rotation_from_angles
+from ..io.loads import load_to_femur
 
 #: the peak-window rule of RWTHmediTEC/HipJointForceModel's createOrthoLoadForceData.m (Walking)
 PEAK_HEIGHT_OF_MAX = 0.75
@@ -54,27 +53,14 @@ def reference_path() -> Path:
 def measured_peaks(path: Path | None = None) -> MeasuredPeaks:
     """Read the measured walking peaks (shipped reference, module docstring)."""
     from ..citations import parse_keys
+    from ..io.tables import read_table
     p = path or reference_path()
-    lines = p.read_text(encoding="utf-8").splitlines()
-    header = dict(line[2:].split(": ", 1) for line in lines if line.startswith("# ") and ": " in line)
-    rows = [line.split(",") for line in lines if line and not line.startswith("#")][1:]
-    if len(rows) < 3 or any(len(r) != 6 for r in rows):
-        raise ActivityError(f"{p}: expected a header row and rows of 6 values")
-    values = np.array([[float(x) for x in r[2:]] for r in rows])
-    return MeasuredPeaks(tuple(r[0] for r in rows), values[:, 0], values[:, 1:] / 100.0,
-                         parse_keys(header.get("references", ""), str(p)))
-
-
-def femur_frame_force(load: NDArray, angles: NDArray, side: str) -> NDArray[np.float64]:
-    """(n, 3) force on the femoral head in OrthoLoad's right-femur axes (lateral, anterior, superior)
-    from hipwear's load (pelvis frame, pressing the head into the cup) and the hip angles [rad] of the
-    same samples (hipwear.io.opensim.hip_angles)."""
-    if side not in HIP_AXES:
-        raise ActivityError(f"side = {side!r} is invalid: valid is 'left' or 'right'")
-    on_head_pelvis_os = -np.asarray(load, dtype=float) @ OPENSIM_TO_HIPWEAR   # hipwear -> OpenSim pelvis axes
-    femur = rotation_from_angles(angles, HIP_AXES[side]).inv().apply(on_head_pelvis_os)  # femur axes (OpenSim)
-    lateral = femur[:, 2] if side == "right" else -femur[:, 2]
-    return np.column_stack([lateral, femur[:, 0], femur[:, 1]])
+    t = read_table(p, error=ActivityError)
+    force = np.column_stack([t.column(c, "%BW", p) for c in ("F_lateral", "F_anterior", "F_superior")]) / 100.0
+    patients = tuple(f"H{int(k)}{'R' if r else 'L'}" for k, r in zip(t.column("patient", "-", p),
+                                                                      t.column("right_hip", "-", p)))
+    return MeasuredPeaks(patients, t.column("body_weight", "N", p), force,
+                         parse_keys(t.meta.get("references", ""), str(p)))
 
 
 def peak_window(resultant: NDArray, body_weight: float) -> tuple[int, NDArray[np.intp]]:
@@ -120,7 +106,7 @@ def surrogate_peaks(body_weight: float | None = None) -> SurrogatePeaks:
     t0, t1 = map(float, load_activity("opensim-gait2392-walk").meta["cycle_s"].split())  # the trial's cycle
     coo = read_storage(models_dir() / "opensim" / "gait2392-walk" / "subject01_walk1_Kinematics.sto")
     q = hip_angles(coo, act.side, (t0, t1), len(act.time))
-    f = femur_frame_force(act.load, q, act.side)
+    f = load_to_femur(act.load, q, act.side)
     res = np.linalg.norm(f, axis=1)
     unit = f / res[:, None]
     k, window = peak_window(res, bw)
