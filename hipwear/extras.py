@@ -7,6 +7,7 @@ scipy, matplotlib, fmpy and pythonfmu only. The rest is optional:
     fe     scikit-fem   the finite-element contact calibration (`hipwear calibrate-contact`)
     sweep  dask, SALib  parameter sweeps and sensitivity indices (`hipwear sweep`)
     vtk    meshio       VTK output for ParaView (`--vtk`)
+    xlsx   openpyxl     OrthoLoad workbooks read directly (`hipwear import-loads --force X.xlsx`)
 
 `require` imports one of them or raises MissingExtraError naming the extra to install.
 """
@@ -18,7 +19,8 @@ from types import ModuleType
 from .errors import MissingExtraError
 
 #: extra -> the import names it brings
-EXTRAS = {"fast": ("numba",), "fe": ("skfem",), "sweep": ("dask", "distributed", "SALib"), "vtk": ("meshio",)}
+EXTRAS = {"fast": ("numba",), "fe": ("skfem",), "sweep": ("dask", "distributed", "SALib"), "vtk": ("meshio",),
+          "xlsx": ("openpyxl",)}
 
 
 def require(module: str, extra: str, what: str) -> ModuleType:

@@ -298,3 +298,27 @@ def test_force_tables(text, side, acts_on, body_weight, cycle, tmp_path_factory)
     except hw.HipwearError:
         return
     physical(res)
+
+
+@FUZZ
+@given(rows=st.lists(st.lists(st.one_of(st.none(), st.floats(allow_nan=True, allow_infinity=True),
+                                        st.sampled_from([0, 100, 760, 50.0, "Fx", "Fy [%BW]", "Fz", "Cycle [%]",
+                                                         "Time", "Body weight [N]", ""])),
+                              min_size=0, max_size=12), max_size=25),
+       sheet=st.sampled_from(["BW", "N"]))
+def test_orthoload_workbooks(rows, sheet, tmp_path_factory):
+    openpyxl = pytest.importorskip("openpyxl", reason="needs the xlsx extra (openpyxl)")
+    from hipwear.io.orthoload import read_workbook
+    p = tmp_path_factory.mktemp("xlsx") / "w.xlsx"
+    wb = openpyxl.Workbook()
+    wb.active.title = sheet
+    for r in rows:
+        wb.active.append(r)
+    wb.save(p)
+    try:
+        bw, pct, f = read_workbook(p)
+    except hw.HipwearError as exc:
+        assert "\n" not in str(exc)
+        return
+    assert 300 <= bw <= 2000 and pct[0] == 0 and pct[-1] == pytest.approx(100) and np.all(np.diff(pct) > 0)
+    assert f.shape == (pct.size, 3) and np.all(np.isfinite(f)) and math.isfinite(bw)

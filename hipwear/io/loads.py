@@ -10,6 +10,9 @@ of two frames, told apart by the column names:
 `acts_on` says whether the force acts on the head (OrthoLoad's convention: it points lateral,
 posterior, inferior) or on the cup (hipwear's load, pressing the head into the cup).
 
+An OrthoLoad workbook (`.xlsx`, extra `xlsx`: hipwear.io.orthoload) is read directly: its forces
+are on the head, in the femur frame, in %BW of the body weight it states, per cent of the cycle.
+
 The kinematics are an OpenSim storage (`.mot`/`.sto`, `inDegrees` honoured; the columns
 `hip_flexion_<s>`, `hip_adduction_<s>`, `hip_rotation_<s>` of the side) or a table of `time [s]`,
 `flexion`, `adduction`, `rotation` in `deg` or `rad`: the gait2392 hip joint (hipwear.io.opensim).
@@ -76,6 +79,13 @@ def _check_side(path: Path, meta: dict[str, str], side: str) -> None:
 
 def _force(path: Path, body_weight: float | None, side: str) -> tuple[NDArray, NDArray, str, str]:
     """(time or percent, (n, 3) force [N], 'time'|'cycle', 'femur'|'pelvis') of a force table."""
+    if path.suffix.lower() == ".xlsx":           # an OrthoLoad workbook: femur frame, %BW, per cent of the cycle
+        from .orthoload import read_workbook
+        bw, pct, f = read_workbook(path)
+        if body_weight is not None and abs(float(body_weight) - bw) > 1e-9 * bw:
+            raise ActivityError(f"{path}: the workbook states a body weight of {bw:g} N, but body_weight = "
+                                f"{body_weight!r} was given: valid is the workbook's or none")
+        return pct, f * (bw / 100.0), "cycle", "femur"
     t = read_table(path, error=ActivityError)
     _check_side(path, t.meta, side)
     frames = [name for name, cols in (("femur", FEMUR_COLUMNS), ("pelvis", PELVIS_COLUMNS))

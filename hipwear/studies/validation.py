@@ -134,9 +134,10 @@ def rows() -> list[Row]:
         low = simulate(act80, Parameters(cycle_period=act80.period), cycles=1e6)
     change = {x: 100 * (_vol(low, x) / _vol(vivo, x) - 1) for x in PAPER_LAWS}
     lo, hi = min(change.values()), max(change.values())
+    order = sorted(change, key=lambda x: change[x])
     outside = {x: c - min(max(c, -20.0), -9.0) for x, c in change.items() if not -20.0 <= c <= -9.0}
     out.append(Row("V at 80 % body weight against 100 %, the paper's five laws (in vivo)", "-20 to -9 %",
-                   f"{lo:+.1f} to {hi:+.1f} % ({min(change, key=change.get)} to {max(change, key=change.get)})",
+                   f"{lo:+.1f} to {hi:+.1f} % ({order[0]} to {order[-1]})",
                    "hipwear sensitivity body-weight",
                    "agrees" if not outside else
                    f"disagrees by up to {max(abs(d) for d in outside.values()):.1f} points: "
