@@ -265,7 +265,8 @@ def force_tables(draw):
         lines.append(f"# side: {draw(st.sampled_from(['left', 'right', 'up']))}")
     xname = draw(st.sampled_from(["time [s]", "cycle [%]", "time [ms]", "t"]))
     names = draw(st.sampled_from([("F_lateral", "F_anterior", "F_superior"), ("load_x", "load_y", "load_z"),
-                                  ("F_lateral", "load_y", "F_superior"), ("fx", "fy", "fz")]))
+                                  ("F_lateral", "load_y", "F_superior"), ("fx", "fy", "fz"),
+                                  ("opensim_pelvis_x", "opensim_pelvis_y", "opensim_pelvis_z")]))
     unit = draw(st.sampled_from(["N", "%BW", "kN", ""]))
     lines.append(",".join([xname] + [f"{n} [{unit}]" if unit else n for n in names]))
     n = draw(st.integers(0, 40))

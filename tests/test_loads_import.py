@@ -218,3 +218,12 @@ def test_an_imported_activity_wears_as_the_activity_it_came_from_and_mixes_into_
 def load_activity_from(path):
     from hipwear.io.activities import load_activity
     return load_activity(path)
+
+
+def test_opensims_pelvis_frame_on_the_head_is_the_opensim_import(tmp_path, reference):
+    rea = read_storage(REACTION)
+    on_femur = np.column_stack([rea.column(f"hip_r_on_femur_r_in_pelvis_f{c}") for c in "xyz"])  # = on the head
+    f = _write(tmp_path / "os.csv", rea.time, "time", "s", on_femur, ("opensim_pelvis_x", "opensim_pelvis_y",
+                                                                       "opensim_pelvis_z"), "N")
+    act = import_loads(f, KINEMATICS, "right", "head", cycle=CYCLE)
+    assert np.array_equal(act.load, reference.load) and act.meta["force_frame"] == "opensim"

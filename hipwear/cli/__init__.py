@@ -166,7 +166,8 @@ def parser() -> argparse.ArgumentParser:
                   "a hip contact force (femur or pelvis frame) + hip kinematics to an activity CSV")
     il.add_argument("--force", required=True,
                     help="force table: 'time [s]' or 'cycle [%%]' and F_lateral, F_anterior, F_superior (femur "
-                         "frame) or load_x, load_y, load_z (pelvis frame), in N or %%BW; or an OrthoLoad "
+                         "frame), load_x, load_y, load_z (pelvis frame) or opensim_pelvis_x, _y, _z (OpenSim's "
+                         "pelvis frame), in N or %%BW; or an OrthoLoad "
                          "workbook (.xlsx, extra xlsx)")
     il.add_argument("--kinematics", required=True,
                     help="OpenSim IK .mot/.sto, or a table of time [s], flexion, adduction, rotation [deg|rad]")

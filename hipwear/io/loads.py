@@ -6,7 +6,9 @@ of two frames, told apart by the column names:
 - `F_lateral, F_anterior, F_superior`: the femur-fixed frame of OrthoLoad / Bergmann [bergmann2016]
   for the hip's own side (x lateral, y anterior, z superior, lateral positive for either side); the
   frame moves with the femur, so the hip angles turn it into the pelvis;
-- `load_x, load_y, load_z`: hipwear's pelvis frame (x anterior, y to the subject's left, z superior).
+- `load_x, load_y, load_z`: hipwear's pelvis frame (x anterior, y to the subject's left, z superior);
+- `opensim_pelvis_x, opensim_pelvis_y, opensim_pelvis_z`: OpenSim's pelvis frame (x anterior,
+  y superior, z to the right), e.g. a JointReaction force expressed in the pelvis.
 `acts_on` says whether the force acts on the head (OrthoLoad's convention: it points lateral,
 posterior, inferior) or on the cup (hipwear's load, pressing the head into the cup).
 
@@ -38,6 +40,8 @@ from .tables import read_table
 
 FEMUR_COLUMNS = ("F_lateral", "F_anterior", "F_superior")
 PELVIS_COLUMNS = ("load_x", "load_y", "load_z")
+OPENSIM_COLUMNS = ("opensim_pelvis_x", "opensim_pelvis_y", "opensim_pelvis_z")
+FRAME_COLUMNS = {"femur": FEMUR_COLUMNS, "pelvis": PELVIS_COLUMNS, "opensim": OPENSIM_COLUMNS}
 FORCE_UNITS = ("N", "%BW")
 ANGLE_UNITS = {"deg": np.pi / 180.0, "rad": 1.0}
 ANGLE_COLUMNS = ("flexion", "adduction", "rotation")
@@ -88,14 +92,12 @@ def _force(path: Path, body_weight: float | None, side: str) -> tuple[NDArray, N
         return pct, f * (bw / 100.0), "cycle", "femur"
     t = read_table(path, error=ActivityError)
     _check_side(path, t.meta, side)
-    frames = [name for name, cols in (("femur", FEMUR_COLUMNS), ("pelvis", PELVIS_COLUMNS))
-              if any(c in t.columns for c in cols)]
+    frames = [name for name, cols in FRAME_COLUMNS.items() if any(c in t.columns for c in cols)]
     if len(frames) != 1:
         named = "two frames" if frames else "no frame"
-        raise ActivityError(f"{path}: force columns {', '.join(t.columns)} name {named}"
-                            f": valid is {', '.join(FEMUR_COLUMNS)} (femur frame) or {', '.join(PELVIS_COLUMNS)} "
-                            "(pelvis frame)")
-    cols = FEMUR_COLUMNS if frames[0] == "femur" else PELVIS_COLUMNS
+        raise ActivityError(f"{path}: force columns {', '.join(t.columns)} name {named}: valid is "
+                            + " or ".join(f"{', '.join(c)} ({n} frame)" for n, c in FRAME_COLUMNS.items()))
+    cols = FRAME_COLUMNS[frames[0]]
     units = {t.units.get(c, "") for c in cols if c in t.columns}
     if len(units) != 1 or units - set(FORCE_UNITS):
         raise ActivityError(f"{path}: force columns in {', '.join(sorted(units)) or 'no unit'}: valid is one of "
@@ -175,6 +177,8 @@ def import_loads(force: str | Path, kinematics: str | Path, side: str, acts_on: 
         f = -f                                    # the force on the head, in either frame
     if frame == "femur":
         load = femur_to_load(f, q, side)
+    elif frame == "opensim":
+        load = -f @ OPENSIM_TO_HIPWEAR.T
     else:
         load = -f
     times = period * np.arange(samples) / samples
