@@ -166,7 +166,7 @@ for _ref in (
               "G.N. Duda", "Hip contact forces and gait patterns from routine activities",
               "Journal of Biomechanics 34, 859-871", 2001, "10.1016/S0021-9290(01)00040-9",
               "the average patient's in-vivo peak hip contact force when walking at about 4 km/h, 238 % of body "
-              "weight, to which bergmann-walking is scaled"),
+              "weight, to which invivo-walk-surrogate is scaled"),
     Reference("bergmann2016", "G. Bergmann, A. Bender, J. Dymke, G. Duda, P. Damm",
               "Standardized loads acting in hip implants", "PLoS ONE 11(5), e0155612", 2016,
               "10.1371/journal.pone.0155612",

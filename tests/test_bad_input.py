@@ -150,10 +150,10 @@ def test_found_by_fuzzing(capsys, tmp_path, argv, fragment):
 
 
 @pytest.mark.parametrize("argv,fragment", [
-    (["make-activity", "bergmann-walking", "--body-weight", "5000"], "body_weight = 5000.0"),
-    (["make-activity", "bergmann-walking", "--body-weight", "50"], "body_weight = 50.0"),
-    (["make-activity", "bergmann-walking", "--body-weight", "-3"], "'-3' is invalid"),
-    (["make-activity", "bergmann-walking", "--body-weight", "abc"], "'abc' is invalid"),
+    (["make-activity", "invivo-walk-surrogate", "--body-weight", "5000"], "body_weight = 5000.0"),
+    (["make-activity", "invivo-walk-surrogate", "--body-weight", "50"], "body_weight = 50.0"),
+    (["make-activity", "invivo-walk-surrogate", "--body-weight", "-3"], "'-3' is invalid"),
+    (["make-activity", "invivo-walk-surrogate", "--body-weight", "abc"], "'abc' is invalid"),
     (["make-activity", "nope", "--body-weight", "700"], "invalid choice: 'nope'"),
 ])
 def test_make_activity_refuses_bad_values(capsys, tmp_path, argv, fragment):

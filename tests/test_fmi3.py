@@ -17,7 +17,7 @@ from hipwear.fmi.cosim import run_fmu
 from hipwear.io.tables import read_table
 from hipwear.model.cross_shear import ROUNDING_FLOOR
 
-ACTIVITIES = ["iso14242-1", "prosim", "opensim-gait2392-walk", "bergmann-walking"]
+ACTIVITIES = ["iso14242-1", "prosim", "opensim-gait2392-walk", "invivo-walk-surrogate"]
 
 
 @pytest.fixture(scope="module")

@@ -242,7 +242,7 @@ VALUES = st.sampled_from(["iso14242-1", "prosim", "nosuch", "0", "-1", "2.5", "1
 def test_command_lines(cmd, data, tmp_path_factory, capsys, monkeypatch):
     d = tmp_path_factory.mktemp("argv")
     monkeypatch.chdir(d)
-    argv = [cmd] + (["bergmann-walking"] if cmd == "make-activity" else [])
+    argv = [cmd] + (["invivo-walk-surrogate"] if cmd == "make-activity" else [])
     for opt in data.draw(st.lists(st.sampled_from(OPTIONS[cmd]), max_size=4, unique=True), label="options"):
         argv += [opt, data.draw(VALUES, label=opt)]
     if cmd == "run":

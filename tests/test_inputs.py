@@ -9,7 +9,7 @@ from hipwear.io.activities import save_activity
 from hipwear.io.data import models_dir
 from hipwear.model.kinematics import angular_velocity_from_angles, rotation_from_angles
 from hipwear.model.parameters import RANGES
-from hipwear.io.reference_cycles import (BERGMANN2001_WALKING_PEAK_BW, LEFT_HIP_AXES, bergmann_walking, iso14242_1,
+from hipwear.io.reference_cycles import (BERGMANN2001_WALKING_PEAK_BW, LEFT_HIP_AXES, invivo_walk_surrogate, iso14242_1,
                                       prosim)
 from hipwear.io.tables import read_table
 
@@ -126,8 +126,8 @@ def test_shipped_activities_equal_their_generators_and_cite_sources():
         np.testing.assert_allclose(act.omega, ref.omega, rtol=1e-14, atol=1e-15)
 
 
-def test_bergmann_walking_is_the_opensim_walk_scaled_to_bergmanns_peak():
-    shipped, ref = hw.load_activity("bergmann-walking"), bergmann_walking()
+def test_invivo_walk_surrogate_is_the_opensim_walk_scaled_to_bergmanns_peak():
+    shipped, ref = hw.load_activity("invivo-walk-surrogate"), invivo_walk_surrogate()
     walk = hw.load_activity("opensim-gait2392-walk")
     np.testing.assert_allclose(shipped.load, ref.load, rtol=1e-15)
     np.testing.assert_allclose(shipped.omega, ref.omega, rtol=1e-15)
@@ -135,7 +135,7 @@ def test_bergmann_walking_is_the_opensim_walk_scaled_to_bergmanns_peak():
     assert shipped.references == ("bergmann2001", "delp2007") and "CC BY 3.0" in shipped.meta["license"]
     # the peak is 238 % of the body weight (Bergmann et al. 2001), for any body weight
     for bw in (600.0, 840.0, 1100.0):
-        act = bergmann_walking(bw)
+        act = invivo_walk_surrogate(bw)
         assert np.linalg.norm(act.load, axis=1).max() == pytest.approx(BERGMANN2001_WALKING_PEAK_BW * bw, rel=1e-12)
     # one constant factor: the direction of the force at every sample and the kinematics are the walk's
     u = shipped.load / np.linalg.norm(shipped.load, axis=1)[:, None]
@@ -146,9 +146,9 @@ def test_bergmann_walking_is_the_opensim_walk_scaled_to_bergmanns_peak():
 
 
 @pytest.mark.parametrize("bw", [0.0, -700.0, float("nan"), 5000.0, "840"])
-def test_bergmann_walking_refuses_a_bad_body_weight(bw):
+def test_invivo_walk_surrogate_refuses_a_bad_body_weight(bw):
     with pytest.raises(hw.ParameterError, match=r"body_weight = .* is invalid: valid is a number of newtons"):
-        bergmann_walking(bw)
+        invivo_walk_surrogate(bw)
 
 
 def test_iso_cycle_has_the_published_amplitudes():
@@ -259,11 +259,17 @@ def test_the_guides_parameter_table_lists_exactly_the_declared_parameters():
             assert unit == RANGES[name].unit, name
 
 
-def test_make_activity_writes_bergmann_walking_at_another_body_weight(tmp_path, capsys):
+def test_make_activity_writes_invivo_walk_surrogate_at_another_body_weight(tmp_path, capsys):
     from hipwear.cli import main
     out = tmp_path / "walk-700N.csv"
-    assert main(["make-activity", "bergmann-walking", "--body-weight", "700", "--output", str(out)]) == 0
+    assert main(["make-activity", "invivo-walk-surrogate", "--body-weight", "700", "--output", str(out)]) == 0
     act = hw.load_activity(out)
     assert np.linalg.norm(act.load, axis=1).max() == pytest.approx(BERGMANN2001_WALKING_PEAK_BW * 700.0, rel=1e-12)
     assert "700 N" in act.source and act.references == ("bergmann2001", "delp2007")
     assert "peak load 1666 N" in capsys.readouterr().out
+
+
+def test_the_old_name_of_the_in_vivo_surrogate_is_refused_with_its_new_name():
+    from hipwear.errors import ActivityError
+    with pytest.raises(ActivityError, match="renamed 'invivo-walk-surrogate'.*surrogate"):
+        hw.load_activity("bergmann-walking")

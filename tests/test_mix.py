@@ -116,7 +116,7 @@ def test_the_default_mix_is_a_year_of_walking_at_kinkels_count(tmp_path, capsys)
     from hipwear.io.data import DEFAULT_MIX
     mix = load_mix(DEFAULT_MIX)
     # Kinkel et al. 2009: 6144 walking cycles a day, 2.24 million a year
-    assert mix.events == {"bergmann-walking": pytest.approx(6144 * 365.25, rel=0.01)}
+    assert mix.events == {"invivo-walk-surrogate": pytest.approx(6144 * 365.25, rel=0.01)}
     assert mix.references == ("kinkel2009",)
     assert main(["daily-life", "--output", str(tmp_path / "dl")]) == 0
     out = capsys.readouterr().out
@@ -127,8 +127,8 @@ def test_the_default_mix_is_a_year_of_walking_at_kinkels_count(tmp_path, capsys)
     assert [r["reference"] for r in data["clinical_penetration_rates"]] == [r.key for r in CONVENTIONAL_UHMWPE_RATES]
     keys = [r["key"] for r in data["references"]]
     assert {"kinkel2009", "bergmann2001", "bergvinsson2021", "mutimer2010"} <= set(keys)
-    # a year of the mix is 2.24e6 cycles of bergmann-walking: V is the one-cycle run times the count
-    one = hw.simulate(hw.load_activity("bergmann-walking"), hw.Parameters(cycle_period=1.235), cycles=2.24e6)
+    # a year of the mix is 2.24e6 cycles of invivo-walk-surrogate: V is the one-cycle run times the count
+    one = hw.simulate(hw.load_activity("invivo-walk-surrogate"), hw.Parameters(cycle_period=1.235), cycles=2.24e6)
     assert data["laws"]["archard_constant"]["wear_volume_m3_per_year"] == pytest.approx(
         one.wear_volume("archard_constant"), rel=1e-9)
 

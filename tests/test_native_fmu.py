@@ -25,7 +25,7 @@ from hipwear.io.tables import read_table
 from hipwear.model.cross_shear import ROUNDING_FLOOR
 
 HOST_SOURCE = Path(__file__).parent / "c_host" / "fmi2_script_host.c"
-ACTIVITIES = ["iso14242-1", "prosim", "opensim-gait2392-walk", "bergmann-walking"]
+ACTIVITIES = ["iso14242-1", "prosim", "opensim-gait2392-walk", "invivo-walk-surrogate"]
 
 
 def is_native(fmu: Path) -> bool:

@@ -40,7 +40,7 @@ EXAMPLES = {
     "run": "hipwear run --activity prosim --cycles 1e6 --json out/run.json --maps out/maps.csv",
     "compare-laws": "hipwear compare-laws --activity iso14242-1 --output out/laws",
     "sensitivity": "hipwear sensitivity body-weight --output out/bw",
-    "compare-activities": "hipwear compare-activities bergmann-walking@35 iso14242-1@45 --no-maps",
+    "compare-activities": "hipwear compare-activities invivo-walk-surrogate@35 iso14242-1@45 --no-maps",
     "compare-cs": "hipwear compare-cs --output out/cs",
     "compare-kc": "hipwear compare-kc --output out/kc",
     "daily-life": "hipwear daily-life --years 10 --output out/daily",
@@ -49,7 +49,7 @@ EXAMPLES = {
                       "--side right --output walk.csv",
     "import-loads": "hipwear import-loads --force H1_walking.csv --kinematics walk_ik.mot --side left --acts-on head "
                     "--body-weight 760 --cycle 0.62 1.85 --output walk.csv",
-    "make-activity": "hipwear make-activity bergmann-walking --body-weight 700 --output walk700.csv",
+    "make-activity": "hipwear make-activity invivo-walk-surrogate --body-weight 700 --output walk700.csv",
     "export": "hipwear export --maps out/fmu_maps.csv --figures out/figures",
     "calibrate-contact": "hipwear calibrate-contact --config implant.toml --output implant.csv",
     "sweep": "hipwear sweep --config examples/sweep_sobol.toml --output out/sweep",
@@ -82,7 +82,7 @@ def parser() -> argparse.ArgumentParser:
 
     def common(sp, output=True):
         sp.add_argument("--activity", help="shipped activity name or activity CSV (default: iso14242-1 for run "
-                                           "and cosimulate, the in-vivo bergmann-walking for the studies)")
+                                           "and cosimulate, the in-vivo invivo-walk-surrogate for the studies)")
         sp.add_argument("--config", help="run configuration TOML ([parameters] table)")
         if output:
             sp.add_argument("--output", default="out", help="output folder (default out/)")
@@ -119,7 +119,7 @@ def parser() -> argparse.ArgumentParser:
     common(s)
     s.set_defaults(func=cmd_sensitivity)
     s = _command(sub, "compare-activities", "study 4: boundary conditions (NAME@INCLINATION_DEG ...)")
-    s.add_argument("cases", nargs="*", default=["bergmann-walking@35", "opensim-gait2392-walk@35", "iso14242-1@45",
+    s.add_argument("cases", nargs="*", default=["invivo-walk-surrogate@35", "opensim-gait2392-walk@35", "iso14242-1@45",
                                                     "prosim@45"])
     common(s)
     s.set_defaults(func=cmd_compare_activities)
@@ -132,7 +132,7 @@ def parser() -> argparse.ArgumentParser:
     d = _command(sub, "daily-life", "wear per year of a mix of daily activities, by activity and law")
     d.add_argument("--mix", default=DEFAULT_MIX,
                    help=f"mix TOML ([mix] activity = events per year) or a shipped mix (default {DEFAULT_MIX}: "
-                        "bergmann-walking, 2.24e6 cycles a year, Kinkel et al. 2009)")
+                        "invivo-walk-surrogate, 2.24e6 cycles a year, Kinkel et al. 2009)")
     d.add_argument("--config", help="run configuration TOML ([parameters])")
     d.add_argument("--years", type=_positive, help="years (default 1)")
     d.add_argument("--update-every-years", type=_positive, help="years between geometry updates")
@@ -182,8 +182,8 @@ def parser() -> argparse.ArgumentParser:
     il.add_argument("--license", help="terms of the source data, written into the file")
     il.add_argument("--output", required=True, help="activity CSV to write")
     il.set_defaults(func=cmd_import_loads)
-    m = _command(sub, "make-activity", "bergmann-walking at another body weight, as an activity CSV")
-    m.add_argument("name", choices=["bergmann-walking"])
+    m = _command(sub, "make-activity", "invivo-walk-surrogate at another body weight, as an activity CSV")
+    m.add_argument("name", choices=["invivo-walk-surrogate"])
     m.add_argument("--body-weight", type=_positive, required=True, help="body weight [N] (the shipped file: 840)")
     m.add_argument("--output", required=True, help="activity CSV to write")
     m.set_defaults(func=cmd_make_activity)

@@ -13,12 +13,20 @@ from .data import activity_path, shipped_activities
 from .tables import read_table, write_table
 
 
+#: shipped activities renamed, to their new names (an old name is refused with the reason, never run)
+RENAMED = {"bergmann-walking": "invivo-walk-surrogate"}
+RENAMED_WHY = {"bergmann-walking": "it is the OpenSim gait2392 walk scaled to Bergmann 2001's in-vivo peak level, "
+                                   "a surrogate, not Bergmann's measured time course"}
+
+
 def load_activity(name_or_path: str | Path) -> Activity:
     """Read a shipped activity by name (e.g. 'iso14242-1') or any activity CSV by path."""
     s = str(name_or_path)
     path = Path(s)
     if not path.suffix and not path.exists():
         path = activity_path(s)
+        if s in RENAMED:
+            raise ActivityError(f"activity = {s!r} was renamed {RENAMED[s]!r}: {RENAMED_WHY[s]}")
         if not path.exists():
             raise ActivityError(f"activity = {s!r} is invalid: valid is a CSV path or one of "
                                 + ", ".join(shipped_activities()))

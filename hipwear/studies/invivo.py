@@ -94,15 +94,15 @@ class SurrogatePeaks:
 
 
 def surrogate_peaks(body_weight: float | None = None) -> SurrogatePeaks:
-    """bergmann-walking's force on the head at its two peaks and at RWTH's peak window, in the femur
+    """invivo-walk-surrogate's force on the head at its two peaks and at RWTH's peak window, in the femur
     frame.
     The hip angles are those of the shipped OpenSim trial the surrogate is built from."""
     from ..io.activities import load_activity
     from ..io.data import models_dir
     from ..io.opensim import hip_angles, read_storage
-    from ..io.reference_cycles import BERGMANN_WALKING_BODY_WEIGHT, bergmann_walking
-    bw = BERGMANN_WALKING_BODY_WEIGHT if body_weight is None else float(body_weight)
-    act = bergmann_walking(bw)
+    from ..io.reference_cycles import INVIVO_WALK_SURROGATE_BODY_WEIGHT, invivo_walk_surrogate
+    bw = INVIVO_WALK_SURROGATE_BODY_WEIGHT if body_weight is None else float(body_weight)
+    act = invivo_walk_surrogate(bw)
     t0, t1 = map(float, load_activity("opensim-gait2392-walk").meta["cycle_s"].split())  # the trial's cycle
     coo = read_storage(models_dir() / "opensim" / "gait2392-walk" / "subject01_walk1_Kinematics.sto")
     q = hip_angles(coo, act.side, (t0, t1), len(act.time))
@@ -129,10 +129,11 @@ def direction_table() -> str:
              + f" | {np.linalg.norm(m.force_bw, axis=1).mean():.2f} |"]
     for pct, level, u in sur.peaks:
         inside = all(s[:, c].min() <= u[c] <= s[:, c].max() for c in range(3))
-        lines.append(f"| `bergmann-walking` peak at {pct:.0f} % of the cycle ({'inside' if inside else 'outside'} "
+        lines.append(f"| `invivo-walk-surrogate` peak at {pct:.0f} % of the cycle ({'inside' if inside else 'outside'} "
                      f"the measured range) | " + " | ".join(f"{v:+.2f}" for v in u) + f" | {level:.2f} |")
     pct, u = sur.window
     inside = all(s[:, c].min() <= u[c] <= s[:, c].max() for c in range(3))
-    lines.append(f"| `bergmann-walking`, RWTH peak window (picks {pct:.0f} %; {'inside' if inside else 'outside'}) | "
+    where = "inside" if inside else "outside"
+    lines.append(f"| `invivo-walk-surrogate`, RWTH peak window (picks {pct:.0f} %; {where}) | "
                  + " | ".join(f"{v:+.2f}" for v in u) + " | |")
     return "\n".join(lines)
