@@ -167,6 +167,11 @@ for _ref in (
               "Journal of Biomechanics 34, 859-871", 2001, "10.1016/S0021-9290(01)00040-9",
               "the average patient's in-vivo peak hip contact force when walking at about 4 km/h, 238 % of body "
               "weight, to which invivo-walk-surrogate is scaled"),
+    Reference("bergmann2001a", "G. Bergmann, F. Graichen, A. Rohlmann, N. Verdonschot, G.H. van Lenthe",
+              "Frictional heating of total hip implants. Part 1: measurements in patients",
+              "Journal of Biomechanics 34(4), 421-428", 2001, "",
+              "the in-vivo walking case of Mattei et al. (their ref. [34]), which invivo-walk-surrogate stands in "
+              "for; its time courses could not be read here"),
     Reference("bergmann2016", "G. Bergmann, A. Bender, J. Dymke, G. Duda, P. Damm",
               "Standardized loads acting in hip implants", "PLoS ONE 11(5), e0155612", 2016,
               "10.1371/journal.pone.0155612",
