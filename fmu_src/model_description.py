@@ -72,6 +72,11 @@ def _finish_variable(sv, units: dict[str, str], bounds: dict, display_overrides:
         raise KeyError(f"variable {name!r} has no description")
 
 
+#: the DefaultExperiment of every HipWear FMU: one 1 s cycle (the default cycle_period) in 10 ms steps
+DEFAULT_STOP = 1.0
+DEFAULT_STEP = 0.01
+
+
 def finish(xml_bytes: bytes, units: dict[str, str], bounds: dict[str, tuple[float | None, float | None]],
            display_overrides: dict[str, str] | None = None) -> bytes:
     """Return the finished modelDescription.xml.
@@ -95,6 +100,11 @@ def finish(xml_bytes: bytes, units: dict[str, str], bounds: dict[str, tuple[floa
         if sv.get("causality") == "output":
             outputs.append(index)
         _finish_variable(sv, units, bounds, display_overrides)
+    if root.find("DefaultExperiment") is None:    # as the native runtime's: one ISO cycle in 10 ms steps
+        children = list(root)
+        at = next(i for i, c in enumerate(children) if c.tag in ("VendorAnnotations", "ModelVariables"))
+        root.insert(at, ET.Element("DefaultExperiment", startTime="0.0", stopTime=repr(DEFAULT_STOP),
+                                   stepSize=repr(DEFAULT_STEP)))
     for old in structure.findall("InitialUnknowns"):
         structure.remove(old)
     if outputs:
@@ -106,7 +116,7 @@ def finish(xml_bytes: bytes, units: dict[str, str], bounds: dict[str, tuple[floa
 
 
 def native_model_description(guid: str, sources: list[str], description: str, version: str,
-                             default_step: float = 0.01, default_stop: float = 1.0, variables=None,
+                             default_step: float = DEFAULT_STEP, default_stop: float = DEFAULT_STOP, variables=None,
                              model: str = "HipWear") -> bytes:
     """modelDescription.xml of the native HipWear.fmu (FMI 2.0 co-simulation), written from
     hipwear.fmi.variables: the same names, order (value references), units, bounds, starts and
@@ -184,8 +194,8 @@ def _native_variable(parent: ET.Element, vr: int, v) -> None:
 FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String", "UInt64": "UInt64"}
 
 
-def fmi3_model_description(guid: str, description: str, version: str, default_step: float = 0.01,
-                           default_stop: float = 1.0) -> bytes:
+def fmi3_model_description(guid: str, description: str, version: str, default_step: float = DEFAULT_STEP,
+                           default_stop: float = DEFAULT_STOP) -> bytes:
     """modelDescription.xml of the FMI 3.0 HipWear FMU, from the same declarations as the FMI 2.0 one
     (hipwear.fmi.variables.all_variables, value references alike) plus fmi3_variables(): time, the
     structural parameter nodes and the map outputs, arrays of `nodes` values."""

@@ -38,7 +38,7 @@ def host(tmp_path_factory):
 
 class Unpacked:
     def __init__(self, fmu: Path, where: Path, runtime: str = "native"):
-        self.runtime = runtime
+        self.runtime, self.where = runtime, where
         with zipfile.ZipFile(fmu) as z:
             z.extractall(where)
         md = ET.parse(where / "modelDescription.xml").getroot()
@@ -237,6 +237,15 @@ def test_every_declared_start_lies_within_its_bounds_as_written(fmu):
         if typ.tag == "Real":
             start = float(typ.get("start"))
             assert float(typ.get("min", "-inf")) <= start <= float(typ.get("max", "inf")), name
+
+
+def test_both_runtimes_declare_one_cycle_as_their_default_experiment(fmu):
+    """`fmpy simulate HipWear.fmu` with no options runs the DefaultExperiment: one default cycle."""
+    from fmpy import read_model_description
+    from hipwear.model.parameters import Parameters
+    exp = read_model_description(str(fmu.where / "modelDescription.xml")).defaultExperiment
+    assert exp is not None and float(exp.startTime) == 0.0
+    assert float(exp.stopTime) == Parameters().cycle_period and 0 < float(exp.stepSize) < float(exp.stopTime)
 
 
 @pytest.mark.parametrize("variables, message", [
