@@ -18,7 +18,7 @@ NATIVE = HERE / "native"
 #: the model's C files (mirroring hipwear/model) and the FMI 2.0 glue, in compile order
 CORE_SOURCES = ("mesh.c", "contact.c", "laws.c", "kernels.c", "step.c", "cycle.c", "accumulator.c", "output.c",
                 "state.c")
-FMI2_SOURCES = ("fmi2.c", "fmi2_states.c")
+FMI2_SOURCES = ("fmi2.c", "fmi2_values.c", "fmi2_states.c")
 #: what the FMI 3.0 FMU adds (its binary holds the FMI 2.0 glue too: the life cycle and checks are shared)
 FMI3_SOURCES = ("fmi3.c", "fmi3_types.h")
 HEADERS = ("hw_model.h", "fmi2_types.h", "fmi2_instance.h")
@@ -250,8 +250,10 @@ def write_sources(dest: Path, guid: str, model_name: str = "HipWear",
 
 
 #: flags every native build uses: no fused multiply-add (the same numbers on every platform), no
-#: symbol but the FMI functions exported
-CFLAGS = ("-O2", "-ffp-contract=off", "-fvisibility=hidden", "-std=c99", "-Wall", "-Wextra", "-Wno-unused-parameter")
+#: symbol but the FMI functions exported, and a call of an undeclared function or a pointer made
+#: from an integer is an error, never a binary that crashes the host
+CFLAGS = ("-O2", "-ffp-contract=off", "-fvisibility=hidden", "-std=c99", "-Wall", "-Wextra", "-Wno-unused-parameter",
+          "-Werror=implicit-function-declaration", "-Werror=int-conversion", "-Werror=incompatible-pointer-types")
 
 
 def compile_shared(sources: list[Path], out: Path, cc: str, windows: bool = False) -> Path:

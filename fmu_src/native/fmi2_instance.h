@@ -48,6 +48,7 @@ int initialize(hw_instance *in, char *err);
 void free_model(hw_instance *in);
 void notice(void *env, const char *text);
 long utf8_error(const unsigned char *s, const char **why);
+char *dup_string(const char *s);   /* a malloc copy, NULL when out of memory */
 int vr_of(const char *name);
 void set_starts(hw_instance *in);
 int check_vr(hw_instance *in, fmi2ValueReference vr, int type, const char *fn);
@@ -61,4 +62,22 @@ hw_instance *new_instance(const char *name, int logging, const fmi2CallbackFunct
 #define INSTANCE(fn)                                                                              \
     hw_instance *in = checked(c);                                                                 \
     if (!in) return fmi2Error; /* not a live instance of this FMU: refused, never dereferenced */
+/* the FMI 2.0 functions fmi3.c builds on (defined in fmi2.c, fmi2_values.c, fmi2_states.c) */
+HW_EXPORT void fmi2FreeInstance(fmi2Component c);
+HW_EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tol_defined, fmi2Real tol, fmi2Real start,
+                                         fmi2Boolean stop_defined, fmi2Real stop);
+HW_EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c);
+HW_EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c);
+HW_EXPORT fmi2Status fmi2Terminate(fmi2Component c);
+HW_EXPORT fmi2Status fmi2Reset(fmi2Component c);
+HW_EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_prior);
+HW_EXPORT fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String v[]);
+HW_EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state);
+HW_EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state);
+HW_EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state);
+HW_EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size);
+HW_EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte data[], size_t size);
+HW_EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte data[], size_t size,
+                                             fmi2FMUstate *state);
+
 #endif
