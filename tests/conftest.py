@@ -10,6 +10,22 @@ ROOT = Path(__file__).resolve().parent.parent
 OPENSIM_DATA = ROOT / "models" / "opensim" / "gait2392-walk"
 
 
+HOST_SOURCE = Path(__file__).parent / "c_host" / "fmi2_script_host.c"
+
+
+@pytest.fixture(scope="session")
+def c_host(tmp_path_factory):
+    """tests/c_host/fmi2_script_host.c compiled once: the non-Python FMI 2.0 master of the C-host tests."""
+    import shutil
+    import subprocess
+    cc = shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        pytest.skip("the C host tests need a C compiler (cc or gcc) on the PATH")
+    exe = tmp_path_factory.mktemp("chost") / "fmi2_script_host"
+    subprocess.run([cc, "-O1", "-o", str(exe), str(HOST_SOURCE), "-ldl"], check=True)
+    return exe
+
+
 @pytest.fixture(scope="session")
 def iso():
     return hw.load_activity("iso14242-1")

@@ -8,7 +8,6 @@ subprocess and checks the statuses it prints and that it exits with status 0.
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
 import xml.etree.ElementTree as ET
 import zipfile
@@ -18,7 +17,6 @@ import pytest
 
 import hipwear.model.accumulator as hw_acc
 
-HOST_SOURCE = Path(__file__).parent / "c_host" / "fmi2_script_host.c"
 OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
 
 
@@ -27,13 +25,8 @@ def plain_environment() -> dict:
 
 
 @pytest.fixture(scope="module")
-def host(tmp_path_factory):
-    cc = shutil.which("cc") or shutil.which("gcc")
-    if cc is None:
-        pytest.skip("the C host tests need a C compiler (cc or gcc) on the PATH")
-    exe = tmp_path_factory.mktemp("chost") / "fmi2_script_host"
-    subprocess.run([cc, "-O1", "-o", str(exe), str(HOST_SOURCE), "-ldl"], check=True)
-    return exe
+def host(c_host):
+    return c_host
 
 
 class Unpacked:

@@ -210,14 +210,10 @@ def test_an_imported_activity_wears_as_the_activity_it_came_from_and_mixes_into_
                                        '"light_walk.csv" = 1e6\n')
     year = simulate_mix(load_mix(tmp_path / "mix.toml"), prm)
     law = "archard_constant"
-    one = hw.simulate(load_activity_from(tmp_path / "light_walk.csv"), prm)
+    one = hw.simulate(hw.load_activity(tmp_path / "light_walk.csv"), prm)
     # wear per simulated cycle times the events of the year (1e6 each)
     assert year.wear_volume(law) == pytest.approx(1e6 * (b.wear_volume(law) + one.wear_volume(law)), rel=1e-6)
 
-
-def load_activity_from(path):
-    from hipwear.io.activities import load_activity
-    return load_activity(path)
 
 
 def test_opensims_pelvis_frame_on_the_head_is_the_opensim_import(tmp_path, reference):

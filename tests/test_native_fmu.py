@@ -24,7 +24,7 @@ from hipwear.io.output import map_columns
 from hipwear.io.tables import read_table
 from hipwear.model.cross_shear import ROUNDING_FLOOR
 
-HOST_SOURCE = Path(__file__).parent / "c_host" / "fmi2_script_host.c"
+from conftest import HOST_SOURCE  # the mingw build of the same host
 ACTIVITIES = ["iso14242-1", "prosim", "opensim-gait2392-walk", "invivo-walk-surrogate"]
 
 
@@ -77,13 +77,8 @@ def run_host(exe: list[str], binary: str, text: str, env: dict | None = None) ->
 
 
 @pytest.fixture(scope="module")
-def host(tmp_path_factory):
-    cc = shutil.which("cc") or shutil.which("gcc")
-    if cc is None:
-        pytest.skip("needs a C compiler for the host")
-    exe = tmp_path_factory.mktemp("host") / "fmi2_script_host"
-    subprocess.run([cc, "-O1", "-o", str(exe), str(HOST_SOURCE), "-ldl"], check=True)
-    return exe
+def host(c_host):
+    return c_host
 
 
 def test_the_binary_needs_no_python_and_no_execution_tool(native_fmu, tmp_path):

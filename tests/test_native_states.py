@@ -5,29 +5,24 @@ allocates what a small file claims, and never chooses the file the FMU writes.""
 from __future__ import annotations
 
 import random
-import shutil
 import struct
 import subprocess
 import xml.etree.ElementTree as ET
 import zipfile
-from pathlib import Path
 
 import pytest
 
-HOST_SOURCE = Path(__file__).parent / "c_host" / "fmi2_script_host.c"
 ERROR = 3
 
 
 @pytest.fixture(scope="module")
-def native(fmu_path, tmp_path_factory):
+def native(fmu_path, tmp_path_factory, c_host):
     with zipfile.ZipFile(fmu_path) as z:
         if b'needsExecutionTool="false"' not in z.read("modelDescription.xml"):
             pytest.skip("the default FMU is the Python runtime here (no C compiler)")
         where = tmp_path_factory.mktemp("native_states")
         z.extractall(where)
-    cc = shutil.which("cc") or shutil.which("gcc")
-    exe = where / "host"
-    subprocess.run([cc, "-O1", "-o", str(exe), str(HOST_SOURCE), "-ldl"], check=True)
+    exe = c_host
     md = ET.parse(where / "modelDescription.xml").getroot()
     vr = {v.get("name"): int(v.get("valueReference")) for v in md.find("ModelVariables")}
     return exe, where / "binaries" / "linux64" / "HipWear.so", md.get("guid"), vr

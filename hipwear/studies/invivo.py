@@ -77,7 +77,8 @@ def peak_window(resultant: NDArray, body_weight: float) -> tuple[int, NDArray[np
 
 
 def main_peaks(resultant: NDArray, count: int = 2) -> NDArray[np.intp]:
-    """The `count` highest local maxima of the resultant, in time order (a walk's two humps)."""
+    """The `count` most prominent local maxima of the resultant, in time order (a walk's two humps);
+    prominence at least 5 % of the maximum, hipwear's choice to pass over ripples (not literature)."""
     from scipy.signal import find_peaks
     f = np.asarray(resultant, dtype=float)
     peaks, props = find_peaks(f, prominence=0.05 * f.max())
