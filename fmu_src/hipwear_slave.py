@@ -49,6 +49,7 @@ limits = importlib.import_module(CORE + ".model.limits")
 
 
 INPUTS = fmu_variables.INPUT_NAMES
+CYCLE = fmu_variables.CYCLE_INPUT
 TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
 
 
@@ -84,10 +85,16 @@ class HipWear(Fmi2Slave):
             setattr(self, v.name, v.start)
             self._register(TYPES[v.type](v.name, causality=Fmi2Causality.parameter,
                                          variability=Fmi2Variability.fixed, description=v.description), v.name)
-        for v in fmu_variables.inputs():
+        for v in fmu_variables.gait_inputs():
             setattr(self, v.name, 0.0)
             self.register_variable(Real(v.name, causality=Fmi2Causality.input, variability=Fmi2Variability.continuous,
                                         start=0.0, description=v.description))
+        cyc = fmu_variables.cycle_input()
+        self.cycle_index = 0
+        self._prev_cycle_index = 0      # cycle_index at the last step (0: before the first cycle)
+        self._said_index_ignored = False
+        self.register_variable(Integer(cyc.name, causality=Fmi2Causality.input, variability=Fmi2Variability.discrete,
+                                       start=0, description=cyc.description))
         for v in fmu_variables.outputs():
             kind, zero = TYPES[v.type], {"Real": 0.0, "Integer": 0, "Boolean": False}[v.type]
             variability = Fmi2Variability.continuous if v.type == "Real" else Fmi2Variability.discrete
@@ -95,7 +102,7 @@ class HipWear(Fmi2Slave):
                                         description=v.description,
                                         getter=lambda _n=v.name, _z=zero: type(_z)(self._outputs.get(_n, _z))))
         self._fast_inputs = {v.value_reference: v.name for v in self.vars.values()
-                             if v.causality == Fmi2Causality.input}
+                             if v.causality == Fmi2Causality.input and isinstance(v, Real)}
         self._fast_outputs = {v.value_reference: v.name for v in self.vars.values()
                               if v.causality == Fmi2Causality.output and isinstance(v, Real)}
         self._said_worn_through = False
@@ -184,8 +191,13 @@ class HipWear(Fmi2Slave):
                 self._acc.validate_step(float(step_size), load, omega)
                 return True
             step = t1 - max(t0, start) if t0 < start - tol else float(step_size)
+            new_cycle = self._cycle_mark(current_time)
+            if new_cycle is None:
+                return False
             seen = len(self._acc.notices)
-            self._acc.step(step, load, omega)  # validates; on error nothing changes
+            self._acc.step(step, load, omega, new_cycle=new_cycle)  # validates; on error nothing changes
+            self._said_ignored(current_time)
+            self._prev_cycle_index = int(self.cycle_index)
             for notice in self._acc.notices[seen:]:
                 self.log(notice, Fmi2Status.warning)
             self._refresh(self._acc.current)
@@ -200,6 +212,28 @@ class HipWear(Fmi2Slave):
             msg = str(exc) if isinstance(exc, ValueError) else f"{exc!r}\n{traceback.format_exc()}"
             self._log_error(f"HipWear step at t = {current_time!r} s refused: {msg}")
             return False
+
+    def _cycle_mark(self, t: float) -> bool | None:
+        """cycle_mode 'master': True where cycle_index rose by one (a new cycle begins at this step),
+        False where it is unchanged, None (refused, logged) otherwise."""
+        index, prev = int(self.cycle_index), self._prev_cycle_index
+        if self._acc.params.cycle_mode != "master" or index == prev:
+            return False
+        if index != prev + 1:
+            self._log_error(f"HipWear step at t = {t!r} s refused: cycle_index = {index} is invalid: valid is {prev} "
+                            f"(the cycle goes on) or {prev + 1} (a new cycle begins at this step; one at most per "
+                            "step)")
+            return None
+        return True
+
+    def _said_ignored(self, t: float) -> None:
+        mode = self._acc.params.cycle_mode
+        if mode != "master" and int(self.cycle_index) != self._prev_cycle_index and not self._said_index_ignored:
+            self._said_index_ignored = True
+            how = "at the heel strikes of the load" if mode == "load" else "every cycle_period"
+            self.log(f"cycle_index changed to {int(self.cycle_index)} at t = {t:g} s, but cycle_mode = '{mode}' cuts "
+                     f"the cycles {how}: the master's cycle starts are ignored; set cycle_mode = 'master' to cut "
+                     "cycles at them", Fmi2Status.warning)
 
     def terminate(self):
         try:
@@ -225,6 +259,8 @@ class HipWear(Fmi2Slave):
         out["contact_semi_angle"] = float(state.psi_max)
         out["contact_area"] = float(state.contact_area)
         out["cycles_completed"] = int(acc.cycles_completed)
+        out["last_cycle_duration"] = float(acc.last_cycle_duration)
+        out["time_in_cycle"] = float(acc.time_in_cycle)
         out["edge_loading"] = bool(state.edge_loading)
         out["worn_through"] = self.wear_law in acc.worn_through()
 
@@ -252,7 +288,8 @@ class HipWear(Fmi2Slave):
     _STATE_VARS = tuple(v.name for v in fmu_variables.parameters())   # every parameter, from the one table
 
     def _get_fmu_state(self):
-        return {"vars": {n: getattr(self, n) for n in (*self._STATE_VARS, *INPUTS)},
+        return {"vars": {n: getattr(self, n) for n in (*self._STATE_VARS, *INPUTS, CYCLE)},
+                "cycle_marks": [self._prev_cycle_index, self._said_index_ignored],
                 "initialized": self._initialized, "error": self._error, "outputs": dict(self._outputs),
                 "acc": self._acc.get_state() if self._acc is not None else None}
 
@@ -266,10 +303,13 @@ class HipWear(Fmi2Slave):
             keys = set(saved)
             acc_state = state["acc"]
             initialized, error, outs = state["initialized"], state["error"], state["outputs"]
-        except (KeyError, TypeError) as exc:
+            prev_index, said_ignored = state["cycle_marks"]
+        except (KeyError, TypeError, ValueError) as exc:
             raise errors.StateFormatError(f"the state lacks {exc}") from None
-        if keys != {*self._STATE_VARS, *INPUTS}:
-            odd = sorted(keys ^ {*self._STATE_VARS, *INPUTS})
+        if isinstance(prev_index, bool) or not isinstance(prev_index, int) or not isinstance(said_ignored, bool):
+            raise errors.StateFormatError("the state's cycle marks are not an integer and a flag")
+        if keys != {*self._STATE_VARS, *INPUTS, CYCLE}:
+            odd = sorted(keys ^ {*self._STATE_VARS, *INPUTS, CYCLE})
             raise errors.StateFormatError(f"the state's variables are not HipWear's: {odd}")
         if self._initialized or self._acc is not None:
             self._check_same_parameters(saved)
@@ -297,6 +337,7 @@ class HipWear(Fmi2Slave):
             self._acc = None  # saved before initialization: exit_initialization_mode builds the model again
         self._initialized, self._error = bool(initialized), error
         self._outputs = dict(outs)
+        self._prev_cycle_index, self._said_index_ignored = prev_index, said_ignored
 
     def _check_same_parameters(self, saved: dict) -> None:
         """Raise StateMismatchError naming the first parameter (result_file aside) that differs."""

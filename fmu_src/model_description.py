@@ -177,7 +177,7 @@ def _native_variable(parent: ET.Element, vr: int, v) -> None:
     if v.causality == "parameter":
         attrs.update(variability="fixed", initial="exact")
     elif v.causality == "input":
-        attrs.update(variability="continuous")
+        attrs.update(variability="continuous" if v.type == "Real" else "discrete")
     else:
         attrs.update(variability="discrete" if v.discrete else "continuous")
     sv = ET.SubElement(parent, "ScalarVariable", attrs)
@@ -194,7 +194,7 @@ def _native_variable(parent: ET.Element, vr: int, v) -> None:
     elif v.type == "Integer" and v.min is not None:
         typ["min"] = str(int(v.min))
     if v.causality == "input":
-        typ["start"] = "0.0"
+        typ["start"] = "0.0" if v.type == "Real" else "0"
     elif v.causality == "parameter":
         typ["start"] = (repr(float(v.start)) if v.type == "Real" else ("true" if v.start else "false")
                         if v.type == "Boolean" else str(v.start))
@@ -263,7 +263,7 @@ def _fmi3_variable(parent: ET.Element, vr: int, v, used_units: set, dimension: s
     if v.causality in ("parameter", "structuralParameter"):
         attrs.update(variability="fixed", initial="exact")
     elif v.causality in ("input", "independent"):
-        attrs.update(variability="continuous")
+        attrs.update(variability="continuous" if typ == "Float64" else "discrete")
     else:
         attrs.update(variability="discrete" if (v.discrete or v.type != "Real") else "continuous")
     if typ == "Float64" and v.unit:   # the unit through a declared type (every FMI 3.0 importer reads those)
@@ -274,7 +274,7 @@ def _fmi3_variable(parent: ET.Element, vr: int, v, used_units: set, dimension: s
     if v.max is not None and typ == "Float64":
         attrs["max"] = repr(float(v.max))
     if v.causality == "input":
-        attrs["start"] = "0.0"
+        attrs["start"] = "0.0" if typ == "Float64" else "0"
     elif v.causality in ("parameter", "structuralParameter") and typ != "String":
         attrs["start"] = (repr(float(v.start)) if typ == "Float64" else ("true" if v.start else "false")
                           if typ == "Boolean" else str(v.start))

@@ -16,8 +16,8 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 NATIVE = HERE / "native"
 #: the model's C files (mirroring hipwear/model) and the FMI 2.0 glue, in compile order
-CORE_SOURCES = ("mesh.c", "contact.c", "laws.c", "kernels.c", "step.c", "cycle.c", "accumulator.c", "output.c",
-                "state.c")
+CORE_SOURCES = ("mesh.c", "contact.c", "laws.c", "kernels.c", "step.c", "cycle.c", "cycle_marks.c", "accumulator.c",
+                "output.c", "state.c")
 FMI2_SOURCES = ("fmi2.c", "fmi2_values.c", "fmi2_states.c")
 #: what the FMI 3.0 FMU adds (its binary holds the FMI 2.0 glue too: the life cycle and checks are shared)
 FMI3_SOURCES = ("fmi3.c", "fmi3_types.h")
@@ -85,6 +85,12 @@ def generated_header(guid: str, model_name: str = "HipWear") -> str:
              f"#define HW_CYCLE_END_TOLERANCE {_c_double(limits.CYCLE_END_TOLERANCE)}",
              f"#define HW_MAX_STEP_NODE_STEPS {_c_double(limits.MAX_STEP_NODE_STEPS)}",
              f"#define HW_FIELD_SOLVE_ITERATIONS {limits.FIELD_SOLVE_ITERATIONS}",
+             f"#define HW_MAX_CYCLE_DURATION {_c_double(limits.MAX_CYCLE_DURATION)}",
+             f"#define HW_MAX_CYCLE_STEPS {limits.MAX_CYCLE_STEPS}",
+             f"#define HW_HEEL_STRIKE_ARM {_c_double(limits.HEEL_STRIKE_ARM)}",
+             f"#define HW_HEEL_STRIKE_FIRE {_c_double(limits.HEEL_STRIKE_FIRE)}",
+             f"#define HW_HEEL_STRIKE_MIN_RANGE {_c_double(limits.HEEL_STRIKE_MIN_RANGE)}",
+             f"#define HW_PERIOD_MISMATCH {_c_double(limits.PERIOD_MISMATCH)}",
              f"#define HW_CS_ROUNDING_FLOOR {_c_double(ROUNDING_FLOOR)}",
              f"#define HW_N_LAWS {len(BUILTIN_LAWS)}",
              f"#define HW_MIN_MESH_RESOLUTION {_c_double(RANGES['mesh_resolution'].low)}",

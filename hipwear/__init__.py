@@ -14,6 +14,7 @@ from .io.activities import load_activity, save_activity
 from .model.mesh import CupMesh
 from .model.accumulator import WearAccumulator, CycleResult
 from .model.simulation import Result, simulate, simulate_long_term
+from .model.trial import Trial, TrialCycle, TrialResult, simulate_trial
 from .model.laws import WearLaw, LawInputs, register_law, get_law, law_names, BUILTIN_LAWS
 from .model.contact import ContactModel, register_contact_model, contact_model_names, make_contact_model
 from .io import calibration_tables as _calibration_tables  # noqa: F401  (installs the calibration source)
@@ -24,6 +25,6 @@ __all__ = ["Parameters", "HipwearError", "HipwearWarning", "ParameterError", "Ac
            "CalibrationError", "FMURunError", "MapsError", "MissingExtraError", "ReferenceKeyError", "SSPError",
            "StateFormatError", "StateMismatchError", "SweepError", "TableError", "Activity", "load_activity",
            "save_activity", "CupMesh", "WearAccumulator", "CycleResult", "Result", "simulate", "simulate_long_term",
-           "WearLaw", "LawInputs",
+           "Trial", "TrialCycle", "TrialResult", "simulate_trial", "WearLaw", "LawInputs",
            "register_law", "get_law", "law_names", "BUILTIN_LAWS", "ContactModel", "register_contact_model",
            "contact_model_names", "make_contact_model"]

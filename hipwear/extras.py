@@ -8,6 +8,7 @@ scipy, matplotlib, fmpy and pythonfmu only. The rest is optional:
     sweep  dask, SALib  parameter sweeps and sensitivity indices (`hipwear sweep`)
     vtk    meshio       VTK output for ParaView (`--vtk`)
     xlsx   openpyxl     OrthoLoad workbooks read directly (`hipwear import-loads --force X.xlsx`)
+    opensim opensim     OpenSim's own analyses and OpenSim in the loop (`hipwear opensim-trial`)
 
 `require` imports one of them or raises MissingExtraError naming the extra to install.
 """
@@ -20,7 +21,7 @@ from .errors import MissingExtraError
 
 #: extra -> the import names it brings
 EXTRAS = {"fast": ("numba",), "fe": ("skfem",), "sweep": ("dask", "distributed", "SALib"), "vtk": ("meshio",),
-          "xlsx": ("openpyxl",)}
+          "xlsx": ("openpyxl",), "opensim": ("opensim",)}
 
 
 def require(module: str, extra: str, what: str) -> ModuleType:

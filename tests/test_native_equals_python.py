@@ -66,6 +66,7 @@ def parameter_sets(draw):
               "cross_shear_min": draw(in_range("cross_shear_min")),
               "head_roughness_ra": draw(in_range("head_roughness_ra")),
               "cycle_period": draw(st.floats(0.2, 2.0)), "creep": draw(st.booleans()),
+              "cycle_mode": draw(st.sampled_from(["period", "period", "master", "load"])),
               "creep_coefficient": draw(in_range("creep_coefficient")),
               "creep_exponent": draw(in_range("creep_exponent"))}
     if contact != "fitted":   # the shipped calibration is of the default implant; the others take any
@@ -87,7 +88,7 @@ def step_sequences(draw, period: float):
         polar = math.radians(draw(st.floats(0.0, 100.0)))
         az = draw(st.floats(0.0, 2 * math.pi))
         omega = [draw(st.floats(-3.0, 3.0)) for _ in range(3)]
-        steps.append((dt, mag, polar, az, omega))
+        steps.append((dt, mag, polar, az, omega, draw(st.booleans())))
     return steps
 
 
@@ -120,6 +121,8 @@ def compare_step(d, acc, where: str) -> None:
     assert close(d.get("contact_area"), cur.contact_area), where
     assert bool(d.get("edge_loading")) == bool(cur.edge_loading), where
     assert d.get("cycles_completed") == acc.cycles_completed, where
+    assert close(d.get("last_cycle_duration"), acc.last_cycle_duration), where
+    assert close(d.get("time_in_cycle"), acc.time_in_cycle), where
     assert close(d.get("cross_shear_mean"), acc.cross_shear_mean(), CS_ABS), where
     total, creep = acc.penetration()
     assert close(d.get("penetration_total"), total) and close(d.get("penetration_creep"), creep), where
@@ -147,20 +150,21 @@ def test_native_equals_python_over_random_parameters_and_steps(native, data, tmp
                 assert d.init_status == 3, "Python refused the parameters, the native runtime took them"
                 return
             assert d.init_status == 0, d.messages
-            for k, (dt, mag, polar, az, omega) in enumerate(steps):
+            index = 0   # the master's cycle_index (cycle_mode 'master'; the other modes ignore the marks)
+            for k, (dt, mag, polar, az, omega, mark) in enumerate(steps):
                 load = load_vector(prm, mag, polar, az)
                 d.inputs(load, omega)
+                d.set("cycle_index", index + (1 if mark and prm.cycle_mode == "master" else 0))
                 try:
-                    acc.step(dt, load, omega)
+                    acc.step(dt, load, omega, new_cycle=mark)
                     refused = False
                 except hw.HipwearError:
                     refused = True
                 status = d.step(dt)
                 assert (status == 3) == refused, (k, status, refused, d.messages[-1:])
                 if refused:
-                    d.t += dt   # neither advanced; step on from the same point with the next inputs
-                    d.t -= dt
-                    continue
+                    continue    # neither advanced; step on from the same point with the next inputs
+                index += 1 if mark and prm.cycle_mode == "master" else 0
                 compare_step(d, acc, f"step {k}")
     finally:
         d.close()
@@ -180,6 +184,7 @@ def test_native_equals_python_over_random_parameters_and_steps(native, data, tmp
 
 def test_the_outputs_compared_are_all_the_fmus():
     compared = {"contact_pressure_max", "contact_semi_angle", "contact_area", "edge_loading", "cycles_completed",
+                "last_cycle_duration", "time_in_cycle",
                 "cross_shear_mean", "penetration_total", "penetration_creep", "wear_depth_max", "wear_volume",
                 "worn_through"}
     laws = {n for n in OUTPUT_NAMES if n.startswith(("wear_volume_", "wear_depth_max_"))}

@@ -65,6 +65,9 @@ int hw_accumulator_init(hw_accumulator *a, const hw_params *p, double cycles_per
     s->relative = strcmp(p->cross_shear_definition, "relative") == 0;
     s->nominal = strcmp(p->pressure_mean_definition, "nominal") == 0;
     s->rescale = strcmp(p->rim_pressure, "rescale") == 0;
+    s->cycle_mode = strcmp(p->cycle_mode, "master") == 0 ? HW_MODE_MASTER
+                    : strcmp(p->cycle_mode, "load") == 0 ? HW_MODE_LOAD
+                                                         : HW_MODE_PERIOD;
     size_t n = (size_t)s->mesh.n;
     s->rim_band = zalloc(n, 1);
     a->cycle.integrals = zalloc(6 * n, sizeof(double));
@@ -89,6 +92,10 @@ int hw_accumulator_init(hw_accumulator *a, const hw_params *p, double cycles_per
     }
     for (size_t i = 0; i < n; i++) s->rim_band[i] = s->mesh.theta[i] > s->mesh.coverage - 1.5 * p->mesh_resolution;
     for (int k = 0; k < 3; k++) run->current.contact_centre[k] = NAN;
+    run->cycle_started = s->cycle_mode == HW_MODE_PERIOD;
+    run->load_min = INFINITY;
+    run->load_max = -INFINITY;
+    run->last_strike = NAN;
     return 0;
 }
 
@@ -121,13 +128,20 @@ long long hw_step_work(const hw_accumulator *a, double dt) {
     return w > 9e18 ? (long long)9e18 : (long long)w;
 }
 
-/* WearAccumulator.step: advance by dt with the inputs held; cycles closed in *closed */
-int hw_accumulator_step(hw_accumulator *a, double dt, const double lv[3], const double wv[3], int *closed, char *err) {
+/* WearAccumulator.step: advance by dt with the inputs held; new_cycle marks a cycle start (cycle_mode
+ * 'master'); cycles closed in *closed. A refused step changes nothing. */
+int hw_accumulator_step(hw_accumulator *a, double dt, const double lv[3], const double wv[3], int new_cycle,
+                        int *closed, char *err) {
     *closed = 0;
     if (hw_validate_step(dt, lv, wv, err)) return -1;
     hw_setup *s = &a->setup;
-    hw_cycle_integrals *cy = &a->cycle;
+    hw_run_state *run = &a->run;
     double f = sqrt(lv[0] * lv[0] + lv[1] * lv[1] + lv[2] * lv[2]);
+    int strike, armed;
+    double low, high;
+    hw_heel_strike(run, f, &strike, &low, &high, &armed);
+    int mark = s->cycle_mode == HW_MODE_MASTER ? new_cycle != 0 : s->cycle_mode == HW_MODE_LOAD ? strike : 0;
+    if (hw_check_marks(a, dt, mark, err)) return -1;
     hw_patch patch;
     if (s->contact.field) {
         memset(&patch, 0, sizeof patch);
@@ -137,37 +151,19 @@ int hw_accumulator_step(hw_accumulator *a, double dt, const double lv[3], const 
     }
     hw_step_plan plan;
     if (hw_plan_step(a, dt, lv, wv, f, patch, &plan, err)) return -1;
-    double remaining = dt, period = s->params.cycle_period, tol = HW_CYCLE_END_TOLERANCE * period;
-    int recorded = 0, edge = 0, extrapolated = 0;
-    double carried[3] = {0, 0, 0}, area = 0.0;
-    int have_rates = 0;
-    while (remaining > 0.0) {
-        double to_end = period - cy->t_cycle;
-        double h = remaining < to_end ? remaining : to_end;
-        if (remaining >= to_end - tol) h = to_end;
-        /* the numba kernel computes the rates once per pass; the same arithmetic every sub-step */
-        area = hw_integrate(a, h, &plan, carried);
-        have_rates = 1;
-        if (plan.f > 0.0 && area > 0.0) {
-            cy->nominal_pressure_time += h * plan.f / area;
-            cy->loaded_time += h;
-        }
-        if (!recorded) {
-            hw_record_step(a, &plan, area, carried, a->run.time, &edge, &extrapolated);
-            recorded = 1;
-        }
-        if (edge) cy->edge_time += h;
-        if (extrapolated) cy->extrap_time += h;
-        cy->t_cycle += h;
-        remaining -= h;
-        if (cy->t_cycle >= period - tol) {
-            if (hw_close_cycle(a, err)) return -1;
-            *closed += 1;
-        }
-        if (remaining <= tol) break;
+    if (s->cycle_mode == HW_MODE_PERIOD) {
+        char msg[HW_MSG];
+        if (strike && hw_period_notice(run, s->params.cycle_period, dt, msg, sizeof msg) && a->notice)
+            a->notice(a->notice_env, msg);
+        if (hw_integrate_clocked(a, dt, &plan, closed, err)) return -1;
+    } else if (hw_integrate_marked(a, dt, &plan, mark, closed, err)) {
+        return -1;
     }
-    (void)have_rates;
-    a->run.time += dt;
+    if (strike) run->last_strike = run->time;
+    run->load_min = low;
+    run->load_max = high;
+    run->strike_armed = armed;
+    run->time += dt;
     return 0;
 }
 

@@ -56,7 +56,8 @@ int hw_close_cycle(hw_accumulator *a, char *err) {
     hw_cycle_integrals *cy = &a->cycle;
     const hw_params *prm = &s->params;
     int n = s->mesh.n;
-    double period = prm->cycle_period;
+    /* 'period': the fixed clock's length; 'master' and 'load': the cycle's own (cycle_marks.c) */
+    double period = s->cycle_mode == HW_MODE_PERIOD ? prm->cycle_period : cy->t_cycle;
     const double *ai = cy->integrals, *si = cy->integrals + n, *pi = cy->integrals + 2 * n;
     const double *m11 = cy->integrals + 3 * n, *m12 = cy->integrals + 4 * n, *m22 = cy->integrals + 5 * n;
     double *cs_eval = a->scratch2, *p_law = a->scratch2 + n, *k = a->scratch2 + 2 * n;
@@ -90,10 +91,19 @@ int hw_close_cycle(hw_accumulator *a, char *err) {
     memcpy(run->last_touched, cy->touched, n);
     run->has_last = 1;
     run->cycles_completed += 1;
-    memset(cy->integrals, 0, sizeof(double) * 6 * n);   /* cycle.clear_cycle */
+    run->last_cycle_duration = period;
+    hw_clear_cycle(a);
+    return 0;
+}
+
+/* cycle.clear_cycle: start a new running cycle */
+void hw_clear_cycle(hw_accumulator *a) {
+    hw_cycle_integrals *cy = &a->cycle;
+    int n = a->setup.mesh.n;
+    memset(cy->integrals, 0, sizeof(double) * 6 * n);
     memset(cy->touched, 0, n);
     cy->t_cycle = cy->edge_time = cy->extrap_time = cy->nominal_pressure_time = cy->loaded_time = 0.0;
-    return 0;
+    cy->steps = 0;
 }
 
 /* cycle.cross_shear_mean: area-weighted CS over the nodes in contact in the last cycle */

@@ -141,6 +141,8 @@ void refresh(hw_instance *in, const hw_step_state *st) {
                        &in->r[VR_penetration_total], &in->r[VR_penetration_creep]);
         in->out_cycles = a->run.cycles_completed;
     }
+    in->r[VR_last_cycle_duration] = a->run.last_cycle_duration;
+    in->r[VR_time_in_cycle] = a->cycle.t_cycle;
     in->r[VR_contact_pressure_max] = st->p_max;
     in->r[VR_contact_semi_angle] = st->psi_max;
     in->r[VR_contact_area] = st->contact_area;
@@ -369,6 +371,7 @@ HW_EXPORT fmi2Status fmi2Reset(fmi2Component c) {
     in->has_time = 0;
     in->time = in->start_time = 0.0;
     in->said_worn_through = 0;
+    in->prev_cycle_index = in->said_index_ignored = 0;
     in->init_error[0] = 0;
     in->nodes_param = -1;
     return fmi2OK;
@@ -411,12 +414,31 @@ fmi2Status do_step(hw_instance *in, double t, double h) {
         return fmi2OK;
     }
     double step = t0 < start - tol ? t1 - (t0 > start ? t0 : start) : h;
+    int index = in->b[VR_cycle_index], prev = in->prev_cycle_index, new_cycle = 0;
+    if (a->setup.cycle_mode == HW_MODE_MASTER) {   /* 0 before the first cycle, + 1 where a new one begins */
+        if (index != prev && (prev == 2147483647 || index != prev + 1)) {
+            hw_repr(t, r, sizeof r);
+            logf_(in, fmi2Error, "HipWear step at t = %s s refused: cycle_index = %d is invalid: valid is %d (the "
+                  "cycle goes on) or %d (a new cycle begins at this step; one at most per step)", r, index, prev,
+                  prev + 1);
+            return fmi2Error;
+        }
+        new_cycle = index == prev + 1;
+    }
     int closed;
-    if (hw_accumulator_step(a, step, load, omega, &closed, err)) {
+    if (hw_accumulator_step(a, step, load, omega, new_cycle, &closed, err)) {
         hw_repr(t, r, sizeof r);
         logf_(in, fmi2Error, "HipWear step at t = %s s refused: %s", r, err);
         return fmi2Error;
     }
+    if (index != prev && a->setup.cycle_mode != HW_MODE_MASTER && !in->said_index_ignored) {
+        in->said_index_ignored = 1;
+        logf_(in, fmi2Warning, "cycle_index changed to %d at t = %g s, but cycle_mode = '%s' cuts the cycles %s: "
+              "the master's cycle starts are ignored; set cycle_mode = 'master' to cut cycles at them", index, t,
+              a->setup.params.cycle_mode, a->setup.cycle_mode == HW_MODE_LOAD ? "at the heel strikes of the load"
+                                                                              : "every cycle_period");
+    }
+    in->prev_cycle_index = index;
     refresh(in, &a->run.current);
     if (in->b[VR_worn_through] && !in->said_worn_through) {
         in->said_worn_through = 1;

@@ -32,6 +32,7 @@ typedef struct hw_instance {
     int has_time;
     double time, start_time;
     int said_worn_through;
+    int prev_cycle_index, said_index_ignored;   /* cycle_index at the last step; its change ignored, said */
     long long out_cycles;
     int vr_depth[HW_N_LAWS], vr_volume[HW_N_LAWS], wear_law;
     hw_fmu_state *states;

@@ -24,8 +24,9 @@ static void put_header(hw_buf *b, const hw_instance *in) {
     hw_buf_put_i64(b, in->has_time);
     hw_buf_put_f64(b, in->time);
     hw_buf_put_f64(b, in->start_time);
-    hw_buf_put_i64(b, in->said_worn_through);
+    hw_buf_put_i64(b, in->said_worn_through + 2 * in->said_index_ignored);
     hw_buf_put_i64(b, in->out_cycles);
+    hw_buf_put_i64(b, in->prev_cycle_index);
 }
 
 static void snapshot(const hw_instance *in, hw_buf *b) {
@@ -41,7 +42,7 @@ static void snapshot(const hw_instance *in, hw_buf *b) {
 }
 
 typedef struct {
-    long long nodes, life, has_time, said, out_cycles;
+    long long nodes, life, has_time, said, out_cycles, prev_index;
     double time, start_time;
     double r[HW_N_VARIABLES];
     int bv[HW_N_VARIABLES];
@@ -77,14 +78,14 @@ static int parse_state(hw_buf *b, parsed_state *p, char *err) {
     }
     if (hw_buf_get_i64(b, &p->nodes) || hw_buf_get_i64(b, &p->life) || hw_buf_get_i64(b, &p->has_time) ||
         hw_buf_get_f64(b, &p->time) || hw_buf_get_f64(b, &p->start_time) || hw_buf_get_i64(b, &p->said) ||
-        hw_buf_get_i64(b, &p->out_cycles)) {
+        hw_buf_get_i64(b, &p->out_cycles) || hw_buf_get_i64(b, &p->prev_index)) {
         snprintf(err, HW_MSG, "the state is cut short in its header");
         return -1;
     }
     long long max_nodes = hw_mesh_size(HW_MIN_MESH_RESOLUTION, HW_MAX_COVERAGE);
     if (p->nodes < 0 || p->nodes > max_nodes || p->life < INSTANTIATED || p->life > TERMINATED ||
         (p->has_time != 0 && p->has_time != 1) || !isfinite(p->time) || !isfinite(p->start_time) ||
-        (p->said != 0 && p->said != 1)) {
+        p->said < 0 || p->said > 3 || p->prev_index < INT32_MIN || p->prev_index > INT32_MAX) {
         snprintf(err, HW_MSG, "the state's header is not of this FMU (nodes %lld, life %lld)", p->nodes, p->life);
         return -1;
     }
@@ -245,7 +246,9 @@ static int restore(hw_instance *in, hw_buf *blob, char *err) {
     in->has_time = (int)p.has_time;
     in->time = p.time;
     in->start_time = p.start_time;
-    in->said_worn_through = (int)p.said;
+    in->said_worn_through = (int)(p.said & 1);
+    in->said_index_ignored = (int)(p.said >> 1);
+    in->prev_cycle_index = (int)p.prev_index;
     in->out_cycles = p.out_cycles;
     in->init_error[0] = 0;
     return 0;

@@ -10,6 +10,7 @@
  *   kernels.c     hipwear.model.kernels, kinematics, cross_shear (the per-step pass, step_matrix, CS)
  *   step.c        hipwear.model.step                         (validate_step, plan_step, rim_rule, ...)
  *   cycle.c       hipwear.model.cycle, hipwear.model.longterm, hipwear.model.creep
+ *   cycle_marks.c hipwear.model.cycle_marks, and step.integrate_clocked / integrate_marked
  *   accumulator.c hipwear.model.accumulator                  (WearAccumulator: init, step, probe, outputs)
  *   output.c      hipwear.io.output (the maps CSV), repr of numbers as Python writes them
  *   state.c       the FMU state as bytes, checked before anything is read from it
@@ -105,6 +106,7 @@ typedef struct {
     double *integrals;          /* 6 x n: A, S, P, M11, M12, M22 */
     unsigned char *touched;     /* n */
     double t_cycle, edge_time, extrap_time, nominal_pressure_time, loaded_time;
+    long long steps;            /* steps integrated into the running cycle */
 } hw_cycle_integrals;
 
 typedef struct {
@@ -120,6 +122,10 @@ typedef struct {
     hw_step_state current;
     int warned_extrapolation, warned_outward;
     double since_update;
+    /* how cycles are cut (cycle_marks.c): first cycle begun, the time before it, the last cycle's length,
+       the heel-strike detector (load range seen, armed, last strike) and the clock's mismatch said */
+    int cycle_started, strike_armed, warned_period;
+    double partial_time, last_cycle_duration, load_min, load_max, last_strike;
 } hw_run_state;
 
 typedef struct {
@@ -130,6 +136,7 @@ typedef struct {
     int geometry;               /* law index of the geometry law */
     double pole[3];
     int weighting, relative, nominal, rescale;
+    int cycle_mode;             /* HW_MODE_PERIOD, HW_MODE_MASTER, HW_MODE_LOAD */
     unsigned char *rim_band;
 } hw_setup;
 
@@ -162,7 +169,16 @@ double hw_integrate(hw_accumulator *a, double h, const hw_step_plan *plan, doubl
 void hw_record_step(hw_accumulator *a, const hw_step_plan *plan, double area, const double carried[3],
                     double time_in_step, int *edge, int *extrapolated);
 
+/* cycle_marks.c */
+enum { HW_MODE_PERIOD, HW_MODE_MASTER, HW_MODE_LOAD };
+void hw_heel_strike(const hw_run_state *run, double f, int *strike, double *low, double *high, int *armed);
+int hw_check_marks(const hw_accumulator *a, double dt, int mark, char *err);
+int hw_period_notice(hw_run_state *run, double period, double dt, char *out, size_t size);
+int hw_integrate_clocked(hw_accumulator *a, double dt, const hw_step_plan *plan, int *closed, char *err);
+int hw_integrate_marked(hw_accumulator *a, double dt, const hw_step_plan *plan, int mark, int *closed, char *err);
+
 /* cycle.c */
+void hw_clear_cycle(hw_accumulator *a);
 int hw_close_cycle(hw_accumulator *a, char *err);
 double hw_creep_depth(double p_mean, double wear, double cycles, const hw_params *p);
 void hw_penetration(const double *wear, const double *creep, int n, double *total, double *creep_part);
@@ -172,8 +188,8 @@ double hw_cross_shear_mean(const hw_accumulator *a);
 int hw_accumulator_init(hw_accumulator *a, const hw_params *p, double cycles_per_period, const char *geometry_law,
                         char *err);
 void hw_accumulator_free(hw_accumulator *a);
-int hw_accumulator_step(hw_accumulator *a, double dt, const double load[3], const double omega[3], int *closed,
-                        char *err);
+int hw_accumulator_step(hw_accumulator *a, double dt, const double load[3], const double omega[3], int new_cycle,
+                        int *closed, char *err);
 int hw_accumulator_probe(const hw_accumulator *a, const double load[3], hw_step_state *out, char *err);
 double hw_wear_depth_max(const hw_accumulator *a, int law);
 double hw_wear_volume(const hw_accumulator *a, int law);

@@ -37,7 +37,7 @@ int hw_buf_get_f64(hw_buf *b, double *v) { return hw_buf_get(b, v, sizeof *v); }
 
 /* doubles per node: 6 integrals, the wear of every law, geometry, creep, 4 last-cycle maps */
 #define PER_NODE_DOUBLES (6 + HW_N_LAWS + 2 + 4)
-#define SCALARS 24
+#define SCALARS 33
 
 size_t hw_accumulator_state_size(int nodes) {
     return (size_t)nodes * (PER_NODE_DOUBLES * 8 + 2) + SCALARS * 8;
@@ -63,7 +63,9 @@ void hw_accumulator_save(const hw_accumulator *a, hw_buf *b) {
                          r->current.p_max, r->current.psi_max, r->current.contact_area, r->current.rim_load,
                          (double)r->current.edge_loading, r->current.contact_centre[0], r->current.contact_centre[1],
                          r->current.contact_centre[2],
-                         (double)(r->warned_extrapolation + 2 * r->warned_outward), r->since_update};
+                         (double)(r->warned_extrapolation + 2 * r->warned_outward), r->since_update,
+                         (double)c->steps, (double)r->cycle_started, r->partial_time, r->last_cycle_duration,
+                         r->load_min, r->load_max, (double)r->strike_armed, r->last_strike, (double)r->warned_period};
     hw_buf_put(b, s, sizeof s);
 }
 
@@ -112,13 +114,16 @@ int hw_accumulator_check_saved(hw_buf *b, int nodes, char *err) {
     int nan_ok[SCALARS] = {0};
     nan_ok[19] = nan_ok[20] = nan_ok[21] = 1;   /* the contact centre of an unloaded step */
     nan_ok[14] = nan_ok[15] = 1;                /* a field model's patch */
+    nan_ok[31] = 1;                             /* no heel strike seen yet */
     for (int k = 0; k < SCALARS; k++)
-        if (isinf(s[k]) || (isnan(s[k]) && !nan_ok[k])) {
+        if ((isinf(s[k]) && !(k == 28 && s[k] > 0) && !(k == 29 && s[k] < 0)) || (isnan(s[k]) && !nan_ok[k])) {
             snprintf(err, HW_MSG, "the state's run scalar %d is %g: valid is a finite number", k, s[k]);
             return -1;
         }
     if ((s[6] != 0 && s[6] != 1) || (s[11] != 0 && s[11] != 1) || (s[18] != 0 && s[18] != 1) || s[22] < 0 ||
-        s[22] > 3 || s[22] != floor(s[22]) || s[10] < 0 || s[10] != floor(s[10]) || s[10] > 9e15) {
+        s[22] > 3 || s[22] != floor(s[22]) || s[10] < 0 || s[10] != floor(s[10]) || s[10] > 9e15 || s[24] < 0 ||
+        s[24] > HW_MAX_CYCLE_STEPS || s[24] != floor(s[24]) || (s[25] != 0 && s[25] != 1) || (s[30] != 0 && s[30] != 1) ||
+        (s[32] != 0 && s[32] != 1) || s[26] < 0 || s[27] < 0 || s[0] < 0) {
         snprintf(err, HW_MSG, "the state's flags or cycle count are not of this model");
         return -1;
     }
@@ -152,4 +157,13 @@ void hw_accumulator_load(hw_accumulator *a, hw_buf *b) {
     r->warned_extrapolation = w & 1;
     r->warned_outward = (w >> 1) & 1;
     r->since_update = s[23];
+    c->steps = (long long)s[24];
+    r->cycle_started = s[25] != 0;
+    r->partial_time = s[26];
+    r->last_cycle_duration = s[27];
+    r->load_min = s[28];
+    r->load_max = s[29];
+    r->strike_armed = s[30] != 0;
+    r->last_strike = s[31];
+    r->warned_period = s[32] != 0;
 }

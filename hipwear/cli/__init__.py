@@ -13,6 +13,8 @@
     hipwear import-opensim --reaction F --coordinates F --side right [--cycle T0 T1] --output activity.csv
     hipwear import-loads --force F --kinematics F --side right --acts-on head [--body-weight N] --output activity.csv
     hipwear cosimulate [--activity iso14242-1] [--fmu dist/HipWear.fmu] [--output out]   (the main job)
+    hipwear run-trial --trial trial.csv [--cycle-mode master|load|period]   (a whole trial, wear per cycle)
+    hipwear opensim-trial --pipeline gait2392-walk --output trial.csv   (OpenSim's analyses, extra opensim)
 
 A run configuration is TOML: a [parameters] table with the core parameter names (SI), and
 optionally top-level `activity`, `cycles` and `steps_per_cycle`. Tables print literature units
@@ -31,6 +33,7 @@ from .run import cmd_run
 from .studies import (cmd_compare_activities, cmd_compare_cs, cmd_compare_kc, cmd_compare_laws, cmd_daily_life,
                       cmd_sensitivity)
 from .fmu import cmd_build_fmu, cmd_cosimulate, cmd_fmu_input
+from .trial import PIPELINES, cmd_opensim_trial, cmd_run_trial
 from .data import (cmd_calibrate_contact, cmd_export, cmd_import_loads, cmd_import_opensim, cmd_make_activity,
                    cmd_sweep)
 
@@ -55,6 +58,8 @@ EXAMPLES = {
     "sweep": "hipwear sweep --config examples/sweep_sobol.toml --output out/sweep",
     "build-fmu": "hipwear build-fmu --output dist/HipWear.fmu",
     "fmu-input": "hipwear fmu-input --activity walk.csv --cycles 2 --output walk-input.csv",
+    "run-trial": "hipwear run-trial --trial walk-trial.csv --cycle-mode master --json out/trial.json",
+    "opensim-trial": "hipwear opensim-trial --pipeline gait2392-walk --output walk-trial.csv",
 }
 
 
@@ -239,6 +244,33 @@ def parser() -> argparse.ArgumentParser:
     f.add_argument("--side", choices=["left", "right"], help="mirror to this hip first (default: the activity's)")
     f.add_argument("--output", required=True, help="input CSV to write")
     f.set_defaults(func=cmd_fmu_input)
+    rt = _command(sub, "run-trial", "a whole walked trial (strides of any length): wear per cycle and in total")
+    rt.add_argument("--trial", required=True, help="trial CSV (time, load_*, omega_*, cycle_index; hipwear.io.trials)")
+    rt.add_argument("--cycle-mode", choices=["master", "load", "period"],
+                    help="cut cycles at the file's cycle_index (master, the default), at heel strikes detected from "
+                         "the load (load), or every cycle_period (period)")
+    rt.add_argument("--config", help="TOML with a [parameters] table (SI)")
+    rt.add_argument("--json", help="write the per-cycle summary as JSON (SI)")
+    rt.set_defaults(func=cmd_run_trial)
+    ot = _command(sub, "opensim-trial",
+                  "OpenSim's own analyses (extra opensim): model, motion and external loads to a trial CSV")
+    ot.add_argument("--pipeline", choices=sorted(PIPELINES),
+                    help="a shipped OpenSim pipeline (models/opensim/NAME): its model, motion, loads and forces")
+    ot.add_argument("--model", help="OpenSim model .osim")
+    ot.add_argument("--motion", help="coordinates .mot/.sto (inverse kinematics)")
+    ot.add_argument("--external-loads", help="OpenSim ExternalLoads .xml (ground reactions)")
+    ot.add_argument("--actuators", action="append", metavar="XML",
+                    help="a force set to append (reserve and residual actuators), repeatable")
+    ot.add_argument("--forces", help="actuator forces .sto (Static Optimization or CMC)")
+    ot.add_argument("--static-optimization", action="store_true",
+                    help="run OpenSim's Static Optimization for the forces (minutes)")
+    ot.add_argument("--forces-output", help="where --static-optimization writes its forces .sto")
+    ot.add_argument("--side", choices=["left", "right"], help="the hip (default right, or the pipeline's)")
+    ot.add_argument("--from", dest="t0", type=float, help="start of the window [s]")
+    ot.add_argument("--to", dest="t1", type=float, help="end of the window [s]")
+    ot.add_argument("--name", help="trial name")
+    ot.add_argument("--output", required=True, help="trial CSV to write")
+    ot.set_defaults(func=cmd_opensim_trial)
     return p
 
 

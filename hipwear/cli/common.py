@@ -35,7 +35,7 @@ def _positive(text: str) -> float:
 
 #: the options that name files a command reads (an output may never be one of them)
 INPUT_OPTIONS = ("activity", "config", "mix", "reaction", "coordinates", "calibration", "embed_activity", "force",
-                 "kinematics")
+                 "kinematics", "trial", "model", "motion", "external_loads", "actuators", "forces")
 
 
 def _check_outputs(args, files: tuple[str, ...] = (), folders: tuple[str, ...] = ()) -> None:

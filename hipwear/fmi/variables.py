@@ -48,8 +48,8 @@ class Variable:
     discrete: bool = False
 
 
-def inputs() -> tuple[Variable, ...]:
-    """The six inputs (Real, continuous, start 0, pelvis frame)."""
+def gait_inputs() -> tuple[Variable, ...]:
+    """The six inputs of the gait (Real, continuous, start 0, pelvis frame): GaitDriver.fmu's outputs."""
     out = []
     for c in "xyz":
         out.append(Variable(f"load_{c}", "Real", "input", "N",
@@ -58,6 +58,19 @@ def inputs() -> tuple[Variable, ...]:
         out.append(Variable(f"omega_{c}", "Real", "input", "rad/s",
                             f"angular velocity of the head relative to the cup, pelvis frame {c} [rad/s]"))
     return tuple(out)
+
+
+def inputs() -> tuple[Variable, ...]:
+    """Every input: the gait's six and the master's cycle count (Integer, discrete, start 0)."""
+    return gait_inputs() + (cycle_input(),)
+
+
+def cycle_input() -> Variable:
+    """The master's cycle count: the cycle a step belongs to (cycle_mode 'master')."""
+    return Variable("cycle_index", "Integer", "input", "", "with cycle_mode = 'master': the gait cycle the step "
+                    "belongs to, 0 before the first heel strike; the master adds 1 at the step that begins a new cycle "
+                    "(a heel strike), and the running cycle is booked then. Other modes ignore it (and say so once)",
+                    discrete=True)
 
 
 def outputs() -> tuple[Variable, ...]:
@@ -83,8 +96,12 @@ def outputs() -> tuple[Variable, ...]:
                  f"linear penetration, wear of wear_law + creep, accumulated [m]{booked}", 0.0, discrete=True),
         Variable("penetration_creep", "Real", "output", "m",
                  "creep part of penetration_total (0 unless creep is on) [m]", 0.0, discrete=True),
-        Variable("cycles_completed", "Integer", "output", "", "simulated cycles booked so far (each stands for "
+        Variable("cycles_completed", "Integer", "output", "", "cycles booked so far (each stands for "
                  "cycles_per_period real ones)", 0, discrete=True),
+        Variable("last_cycle_duration", "Real", "output", "s", "length of the last booked cycle [s] (cycle_period, or "
+                 "the cycle's own with cycle_mode 'master' or 'load'; 0 before the first)", 0.0, discrete=True),
+        Variable("time_in_cycle", "Real", "output", "s", "time since the running cycle began [s] (with cycle_mode "
+                 "'master' or 'load', before the first cycle start: the partial cycle's)", 0.0),
         Variable("edge_loading", "Boolean", "output", "",
                  "the contact patch reaches the cup rim at the current step (with rim_pressure = 'rescale', the "
                  "default, the pressure on the cup is scaled to carry the whole load; with 'drop' the part beyond the "
@@ -102,8 +119,9 @@ def boundary_parameters() -> tuple[Variable, ...]:
         Variable("wear_law", "String", "parameter", "", "wear law of the outputs wear_depth_max and wear_volume",
                  start="liu_cross_shear"),
         Variable("cycles_per_period", "Real", "parameter", "1",
-                 "real gait cycles that one simulated cycle_period stands for [-]: every wear output is the booked "
-                 "cycles times this (1: the outputs are per simulated cycle; 1e6: each cycle stands for a million)",
+                 "real gait cycles each booked cycle stands for [-]: every wear output is the sum of the booked "
+                 "cycles' wear times this (1, the default: the wear of the cycles the master ran; 1e6: each booked "
+                 "cycle stands for a million, e.g. one cycle run for wear per Mc)",
                  0.0, MAX_CYCLES, start=1.0),
         Variable("result_file", "String", "parameter", "", "if not empty, the wear maps CSV is written there at "
                                                             "terminate", start=""),
@@ -135,7 +153,10 @@ def all_variables() -> tuple[Variable, ...]:
     return parameters() + inputs() + outputs()
 
 
-INPUT_NAMES: tuple[str, ...] = tuple(v.name for v in inputs())
+#: the six gait inputs (Real): what GaitDriver.fmu gives and fmpy's input signals carry
+INPUT_NAMES: tuple[str, ...] = tuple(v.name for v in gait_inputs())
+#: the master's cycle input (Integer)
+CYCLE_INPUT = cycle_input().name
 OUTPUT_NAMES: tuple[str, ...] = tuple(v.name for v in outputs())
 
 
@@ -148,7 +169,7 @@ def gait_driver_variables() -> tuple[Variable, ...]:
                     "that hip", start=""),
            Variable("load_scale", "Real", "parameter", "1", "factor on the load (body-weight scaling) [-]", 0.0,
                     start=1.0)]
-    for v in inputs():
+    for v in gait_inputs():
         out.append(Variable(v.name, "Real", "output", v.unit, f"activity {v.name}, pelvis frame [{v.unit}], linear "
                             "between samples and periodic"))
     return tuple(out)

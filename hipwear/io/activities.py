@@ -30,12 +30,7 @@ def load_activity(name_or_path: str | Path) -> Activity:
         if not path.exists():
             raise ActivityError(f"activity = {s!r} is invalid: valid is a CSV path or one of "
                                 + ", ".join(shipped_activities()))
-    tab = read_table(path, ActivityError)
-    time = tab.column("time", "s", path)
-    load = np.column_stack([tab.column(c, "N", path) for c in LOAD_COLUMNS])
-    omega = np.column_stack([tab.column(c, "rad/s", path) for c in OMEGA_COLUMNS])
-    if "source" not in tab.meta:
-        raise ActivityError(f"{path}: no '# source: ...' line; every activity must say where its numbers come from")
+    tab, time, load, omega = read_gait_table(path, "activity")
     if time.size < 2:
         raise ActivityError(f"{path}: needs at least 2 samples")
     if not np.all(np.diff(time) > 0):
@@ -65,6 +60,18 @@ def load_activity(name_or_path: str | Path) -> Activity:
     return Activity(name=tab.meta.get("name", path.stem), time=time, load=load, omega=omega, period=period,
                     side=tab.meta.get("side", "left").strip(), source=tab.meta["source"], meta=tab.meta,
                     references=parse_keys(tab.meta.get("references", ""), f"{path}: references"))
+
+
+def read_gait_table(path: str | Path, what: str) -> tuple:
+    """(table, time [s], load [N], omega [rad/s]) of a gait CSV (an activity or a trial), its columns
+    checked for their SI units and its source required."""
+    tab = read_table(path, ActivityError)
+    time = tab.column("time", "s", path)
+    load = np.column_stack([tab.column(c, "N", path) for c in LOAD_COLUMNS])
+    omega = np.column_stack([tab.column(c, "rad/s", path) for c in OMEGA_COLUMNS])
+    if "source" not in tab.meta:
+        raise ActivityError(f"{path}: no '# source: ...' line; every {what} must say where its numbers come from")
+    return tab, time, load, omega
 
 
 def save_activity(activity: Activity, path: str | Path, comments: tuple[str, ...] = ()) -> Path:

@@ -29,6 +29,7 @@ from numpy.typing import NDArray
 
 from ..model.activity import Activity
 from ..errors import ActivityError
+from .files import read_text
 from ..model.kinematics import angular_velocity_from_angles
 
 #: hipwear = R @ opensim for the pelvis frame (a proper rotation, det = +1).
@@ -66,12 +67,10 @@ class Storage:
 
 
 def read_storage(path: str | Path) -> Storage:
-    """Read an OpenSim .sto or .mot file (version 1 Storage format)."""
+    """Read an OpenSim .sto or .mot file (version 1 Storage format) through the one bounded reader
+    (hipwear.io.files.read_text: a regular file of bounded size, UTF-8)."""
     p = Path(path)
-    try:
-        lines = p.read_text(encoding="utf-8", errors="replace").splitlines()
-    except FileNotFoundError:
-        raise ActivityError(f"{p}: no such file") from None
+    lines = read_text(p, "OpenSim storage file").splitlines()
     try:
         end = next(i for i, line in enumerate(lines) if line.strip().lower() == "endheader")
     except StopIteration:

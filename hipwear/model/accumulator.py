@@ -47,7 +47,8 @@ from numpy.typing import NDArray
 from ..citations import collect
 from ..errors import ParameterError, StateFormatError
 from .contact import NO_CONTACT, ContactModel, make_contact_model
-from .cycle import close_cycle, cross_shear_mean
+from .cycle import cross_shear_mean
+from .cycle_marks import check_marks, heel_strike, period_notice
 from .kernels import SHAPE_LINEAR, SHAPE_POWER, WEIGHT_FRICTION, WEIGHT_PRESSURE, WEIGHT_SIMPLIFIED
 from .kernels import load_numba_integrate
 from .laws import BUILTIN_LAWS, get_law
@@ -56,8 +57,8 @@ from .limits import MAX_STEP_NODE_STEPS, longest_step, step_node_steps
 from .longterm import penetration
 from .mesh import CupMesh
 from .parameters import Parameters
-from .state import STATE_CLASSES, CycleIntegrals, CycleResult, RunState, Setup, StepRates, StepState, check_like
-from .step import dot3, integrate, node_cosines, norm3, plan_step, record_step, rim_rule, validate_step
+from .state import STATE_CLASSES, CycleIntegrals, CycleResult, RunState, Setup, StepState, check_like
+from .step import dot3, integrate_clocked, integrate_marked, node_cosines, norm3, plan_step, rim_rule, validate_step
 
 __all__ = ["WearAccumulator", "CycleResult", "StepState", "STATE_CLASSES", "MAX_CYCLES", "MAX_LOAD", "MAX_OMEGA"]
 
@@ -114,6 +115,7 @@ class WearAccumulator:
         self.backend = "numba" if kernel is not None else "numpy"
         self.cycle_integrals = CycleIntegrals.empty(mesh.size)   # cleared at each cycle end
         self.run_state = RunState.empty(len(law_list), mesh.size)   # everything else that changes
+        self.run_state.cycle_started = params.cycle_mode == "period"
 
     # ------------------------------------------------------------------ what the run fixed
     params = property(lambda self: self.setup.params)
@@ -137,13 +139,20 @@ class WearAccumulator:
         return validate_step(dt, load, omega)
 
     # ------------------------------------------------------------------ stepping
-    def step(self, dt: float, load: Sequence[float], omega: Sequence[float]) -> int:
+    def step(self, dt: float, load: Sequence[float], omega: Sequence[float], new_cycle: bool = False) -> int:
         """Advance by dt with inputs held; returns the number of cycles closed in this step.
+
+        new_cycle: with cycle_mode 'master', this step is the first of a new cycle (the running
+        one is booked before it; the first mark ends the partial cycle before it, unbooked).
+        Ignored by the other modes (hipwear.model.cycle_marks).
 
         Raises ParameterError (nothing changed) on bad inputs, ContactRangeError (nothing
         changed) where the contact model is undefined for the load."""
         dt, lv, wv = validate_step(dt, load, omega)
+        if not isinstance(new_cycle, (bool, np.bool_)):
+            raise ParameterError("new_cycle", new_cycle, "True or False")
         setup, cycle, run = self.setup, self.cycle_integrals, self.run_state
+        mode = setup.params.cycle_mode
         period, n = setup.params.cycle_period, setup.mesh.size
         if step_node_steps(n, dt, period, setup.field) > MAX_STEP_NODE_STEPS:
             longest = longest_step(n, period, setup.field)
@@ -151,37 +160,24 @@ class WearAccumulator:
                                  f"{MAX_STEP_NODE_STEPS:g} node-steps: {n} nodes times the cycles it spans; book "
                                  "real cycles with cycles_per_period)", "s")
         f = norm3(lv)
+        strike, low, high, armed = heel_strike(run, f)
+        mark = bool(new_cycle) if mode == "master" else strike if mode == "load" else False
+        check_marks(mode, run, cycle, dt, mark)
         # may raise before any state changes; a field model solves its own pressure in plan_step
         patch = NO_CONTACT if setup.field else setup.contact.patch(f)
         plan = plan_step(setup, run, dt, lv, wv, f, patch)
         closed = 0
-        remaining = dt
-        tol = CYCLE_END_TOLERANCE * period
-        recorded = False
-        rates = StepRates(carried=np.zeros(3))
-        while remaining > 0.0:
-            to_end = period - cycle.t_cycle
-            h = min(remaining, to_end)
-            if remaining >= to_end - tol:
-                h = to_end
-            integrate(setup, cycle, h, plan, rates)
-            if plan.f > 0.0 and rates.area > 0.0:
-                cycle.nominal_pressure_time += h * plan.f / rates.area
-                cycle.loaded_time += h
-            if not recorded:
-                edge, extrapolated = record_step(setup, cycle, run, plan, rates, run.time)
-                recorded = True
-            if edge:
-                cycle.edge_time += h
-            if extrapolated:
-                cycle.extrap_time += h
-            cycle.t_cycle += h
-            remaining -= h
-            if cycle.t_cycle >= period - tol:
-                close_cycle(setup, cycle, run)
-                closed += 1
-            if remaining <= tol:
-                break
+        if mode == "period":
+            if strike:
+                said = period_notice(run, period, dt)
+                if said:
+                    run.notices.append(said)
+            closed = integrate_clocked(setup, cycle, run, dt, plan)
+        else:
+            closed = integrate_marked(setup, cycle, run, dt, plan, mark)
+        if strike:
+            run.last_strike = run.time
+        run.load_min, run.load_max, run.strike_armed = low, high, armed
         run.time += dt
         return closed
 
@@ -283,3 +279,7 @@ class WearAccumulator:
     creep_depth = property(lambda self: self.run_state.creep_depth)
     warned_extrapolation = property(lambda self: self.run_state.warned_extrapolation)
     time_in_cycle = property(lambda self: self.cycle_integrals.t_cycle, doc="Time since the running cycle began [s].")
+    last_cycle_duration = property(lambda self: self.run_state.last_cycle_duration,
+                                   doc="Length of the last booked cycle [s] (0 before the first).")
+    cycle_started = property(lambda self: self.run_state.cycle_started,
+                             doc="The first cycle has begun (always, with cycle_mode 'period').")

@@ -37,7 +37,8 @@ def law_pressure(setup: Setup, cycle: CycleIntegrals, p_mean: NDArray[np.float64
 def close_cycle(setup: Setup, cycle: CycleIntegrals, run: RunState) -> None:
     """Book the running cycle's wear into `run` and clear `cycle`."""
     prm = setup.params
-    period = prm.cycle_period
+    # 'period': the fixed clock's length; 'master' and 'load': the cycle's own (hipwear.model.cycle_marks)
+    period = prm.cycle_period if prm.cycle_mode == "period" else cycle.t_cycle
     touched = cycle.touched.copy()
     a_int, s_int, p_int = cycle.integrals[0], cycle.integrals[1], cycle.integrals[2]
     cs = cycle_cross_shear(setup, cycle)
@@ -71,6 +72,7 @@ def close_cycle(setup: Setup, cycle: CycleIntegrals, run: RunState) -> None:
         trace_contact_centre=np.array([t[7] for t in tr]).reshape(-1, 3),
         edge_loading_fraction=cycle.edge_time / period, extrapolated_fraction=cycle.extrap_time / period)
     run.cycles_completed += 1
+    run.last_cycle_duration = period
     clear_cycle(cycle)
 
 
@@ -83,6 +85,7 @@ def clear_cycle(cycle: CycleIntegrals) -> None:
     cycle.extrap_time = 0.0
     cycle.nominal_pressure_time = 0.0
     cycle.loaded_time = 0.0
+    cycle.steps = 0
     cycle.traces = []
 
 

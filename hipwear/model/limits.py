@@ -19,6 +19,26 @@ MAX_LOAD = 20e3
 #: (ISO 14242-1, ProSim) and 3.0 rad/s (OpenSim walk); 50 rad/s (2900 deg/s), twenty times more,
 #: is no hip motion: larger values are input errors (deg/s given for rad/s, say).
 MAX_OMEGA = 50.0
+#: Longest cycle [s] where cycles come from the master or the load (cycle_mode 'master' or 'load'):
+#: the upper bound of cycle_period. A gait cycle lasts about 1 s, sit-to-stand a few; a cycle that runs
+#: on for 100 s means the master's cycle input is not connected (or the load never rises).
+MAX_CYCLE_DURATION = 100.0
+#: Most steps one cycle may have where its length comes from the master or the load: 10 us steps over
+#: a 1 s cycle (the activities' own bound, hipwear.model.activity.MAX_STEPS_PER_CYCLE).
+MAX_CYCLE_STEPS = 100_000
+#: Heel-strike detection from the load (cycle_mode 'load', and the periodicity check of 'period'):
+#: a swing arms the detector where the resultant falls to the lowest quarter of the range seen so far,
+#: the next rise through its middle is a heel strike; a load whose range is under a fifth of its peak
+#: has no heel strikes. hipwear's rule, chosen for gait (swing 0.1-0.3 of the peak, the mid-stance
+#: trough 0.5-0.8: ISO 14242-1, OrthoLoad walking), not taken from a source.
+HEEL_STRIKE_ARM = 0.25
+HEEL_STRIKE_FIRE = 0.5
+HEEL_STRIKE_MIN_RANGE = 0.2
+#: The fixed clock (cycle_mode 'period') warns where heel strikes detected from the load are further
+#: apart or closer than cycle_period by more than this fraction of it (plus one step, the detection's
+#: resolution).
+PERIOD_MISMATCH = 0.01
+
 #: Largest number of real cycles a run or one simulated cycle may stand for: 1e10 cycles are about
 #: 10 000 years of walking at 1e6 cycles a year; more has no physical meaning (the cup wears
 #: through long before).

@@ -17,6 +17,7 @@ CROSS_SHEAR_WEIGHTINGS = ("simplified", "pressure", "friction")
 SIDES = ("left", "right")
 PRESSURE_MEAN_DEFINITIONS = ("node", "nominal")
 RIM_PRESSURES = ("rescale", "drop")
+CYCLE_MODES = ("period", "master", "load")
 
 
 @dataclass(frozen=True)
@@ -98,9 +99,15 @@ class Parameters:
     # at least 1e-3: the cross-shear laws' data start at CS = 0.0071 (Kang 2008), and below 1e-3 ln(CS) of a
     # node that slid nearly one way is the logarithm of the rounding of its tensor M, not of its motion
     cross_shear_min: float = _param(0.06, "lower clamp of CS where a wear factor is evaluated [-]", Range(1e-3, 0.5))
-    cycle_period: float = _param(1.0, "period T of one cycle [s]: wear is booked each time the inputs have run this "
-                                      "long (set it to the activity's period)",
+    cycle_period: float = _param(1.0, "period T of one cycle [s] (cycle_mode 'period'): wear is booked each time the "
+                                      "inputs have run this long (set it to the activity's period)",
                                  Range(0.0, 100.0, low_open=True, unit="s"))
+    cycle_mode: str = _param(
+        "period", "how the input is cut into cycles: 'period' (a cycle every cycle_period seconds), 'master' (a new "
+                  "cycle where the master says so: the FMU's cycle_index input, WearAccumulator.step(new_cycle=True), "
+                  "a trial's cycle starts) or 'load' (a new cycle at each heel strike, detected from the rise of the "
+                  "load's resultant); in 'master' and 'load' each cycle is booked over its own length and the time "
+                  "before the first cycle start is a partial cycle, not booked", CYCLE_MODES)
     mesh_resolution: float = _param(math.radians(2.0), "angular size of a cup-mesh cell [rad]",
                                     Range(math.radians(0.1), math.radians(15.0), unit="rad"))
     cup_coverage: float = _param(math.pi / 2, "angle from the cup pole to the rim; pi/2 is a hemisphere [rad]",

@@ -6,6 +6,8 @@ hipwear.model.accumulator.WearAccumulator calls them in order. The FMU's native 
 them in fmu_src/native (hw_state.h)."""
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass, field
 from dataclasses import fields as dc_fields
 from typing import Any
@@ -141,6 +143,7 @@ class CycleIntegrals:
     extrap_time: float = 0.0
     nominal_pressure_time: float = 0.0   # integral of |L| / contact area over the loaded time [Pa s]
     loaded_time: float = 0.0             # time with load and contact [s]
+    steps: int = 0                       # steps integrated into the running cycle
     traces: list = field(default_factory=list)
 
     @classmethod
@@ -152,7 +155,10 @@ class CycleIntegrals:
 class RunState:
     """What persists across cycles: the accumulated wear per law [m], the worn surface and creep the
     contact sees [m], the clock [s], the head centre of the last loaded step [m], the cycle count,
-    the last completed cycle and step, messages said once, and the history per booked cycle."""
+    the last completed cycle and step, messages said once, and the history per booked cycle; how
+    cycles are cut (hipwear.model.cycle_marks): whether the first cycle has begun, the time before it
+    [s], the last booked cycle's length [s], and the heel-strike detector (the load range seen [N],
+    armed by a swing, the last strike's time [s], the fixed clock's mismatch said)."""
 
     wear_depth: NDArray[np.float64]
     geometry_depth: NDArray[np.float64]
@@ -167,6 +173,14 @@ class RunState:
     notices: list = field(default_factory=list)
     since_update: float = 0.0
     history: list = field(default_factory=list)
+    cycle_started: bool = True
+    partial_time: float = 0.0
+    last_cycle_duration: float = 0.0
+    load_min: float = math.inf
+    load_max: float = -math.inf
+    strike_armed: bool = False
+    last_strike: float = math.nan
+    warned_period: bool = False
 
     @classmethod
     def empty(cls, laws: int, nodes: int) -> "RunState":

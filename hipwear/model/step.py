@@ -15,7 +15,8 @@ from ..errors import ParameterError
 from .contact import Patch
 from .kernels import numpy_rates, step_columns
 from .kinematics import step_matrix
-from .limits import MAX_LOAD, MAX_OMEGA
+from .cycle import clear_cycle, close_cycle
+from .limits import CYCLE_END_TOLERANCE, MAX_CYCLE_DURATION, MAX_CYCLE_STEPS, MAX_LOAD, MAX_OMEGA
 from .state import CycleIntegrals, RunState, Setup, StepPlan, StepRates, StepState
 
 
@@ -201,3 +202,72 @@ def record_step(setup: Setup, cycle: CycleIntegrals, run: RunState, plan: StepPl
     cycle.traces.append((time_in_step, f, patch.p_max, patch.psi_max, rates.area, bool(edge), rim,
                          run.current.contact_centre))
     return bool(edge), bool(patch.extrapolated and f > 0.0)
+
+
+def integrate_clocked(setup: Setup, cycle: CycleIntegrals, run: RunState, dt: float, plan: StepPlan) -> int:
+    """cycle_mode 'period': the step integrated into the running cycle, cut at the fixed clock's cycle ends
+    (each booked there); returns the cycles closed."""
+    period = setup.params.cycle_period
+    closed = 0
+    remaining = dt
+    tol = CYCLE_END_TOLERANCE * period
+    recorded = False
+    rates = StepRates(carried=np.zeros(3))
+    while remaining > 0.0:
+        to_end = period - cycle.t_cycle
+        h = min(remaining, to_end)
+        if remaining >= to_end - tol:
+            h = to_end
+        integrate(setup, cycle, h, plan, rates)
+        if plan.f > 0.0 and rates.area > 0.0:
+            cycle.nominal_pressure_time += h * plan.f / rates.area
+            cycle.loaded_time += h
+        if not recorded:
+            edge, extrapolated = record_step(setup, cycle, run, plan, rates, run.time)
+            cycle.steps += 1
+            recorded = True
+        if edge:
+            cycle.edge_time += h
+        if extrapolated:
+            cycle.extrap_time += h
+        cycle.t_cycle += h
+        remaining -= h
+        if cycle.t_cycle >= period - tol:
+            close_cycle(setup, cycle, run)
+            closed += 1
+        if remaining <= tol:
+            break
+    return closed
+
+
+def integrate_marked(setup: Setup, cycle: CycleIntegrals, run: RunState, dt: float, plan: StepPlan,
+                     mark: bool) -> int:
+    """cycle_mode 'master' or 'load': the running cycle ends where this step is marked, and the
+    step is integrated whole into the cycle it begins."""
+    closed = 0
+    if mark and run.cycle_started:
+        close_cycle(setup, cycle, run)
+        closed = 1
+    elif mark:
+        run.cycle_started = True
+        if cycle.t_cycle > 0.0 or run.partial_time > 0.0:
+            run.partial_time += cycle.t_cycle
+            run.notices.append(f"the first {run.partial_time:.6g} s, before the first cycle start at t = "
+                               f"{run.time:.6g} s, are a partial cycle: integrated but not booked")
+        clear_cycle(cycle)
+    elif not run.cycle_started and (cycle.t_cycle + dt > MAX_CYCLE_DURATION or cycle.steps + 1 > MAX_CYCLE_STEPS):
+        run.partial_time += cycle.t_cycle   # a long wait for the first cycle: its integrals are dropped
+        clear_cycle(cycle)
+    rates = StepRates(carried=np.zeros(3))
+    integrate(setup, cycle, dt, plan, rates)
+    if plan.f > 0.0 and rates.area > 0.0:
+        cycle.nominal_pressure_time += dt * plan.f / rates.area
+        cycle.loaded_time += dt
+    edge, extrapolated = record_step(setup, cycle, run, plan, rates, run.time)
+    if edge:
+        cycle.edge_time += dt
+    if extrapolated:
+        cycle.extrap_time += dt
+    cycle.t_cycle += dt
+    cycle.steps += 1
+    return closed

@@ -1,0 +1,237 @@
+"""Cycles as a gait model walks them (#31): cut by the master, by the load's heel strikes or by the
+clock, of any length one after another; the fixed clock says when the input is not periodic with it.
+
+Physics and contracts checked: a trial of time-warped ISO strides booked per cycle equals each
+stride simulated alone (the ISO load keeps its direction, so no head-centre motion couples the
+strides: exact to rounding); a periodic input cut at any phase (the load's heel strikes) books the
+same wear per cycle as the clock (a whole period of the same samples); totals are the sum of the
+cycles; the FMU (native FMI 2 and 3, Python runtime) driven with the master's cycle_index equals
+simulate_trial to 1e-9; every bad cycle input is one line."""
+from __future__ import annotations
+
+import warnings
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+import hipwear as hw
+from hipwear.errors import HipwearWarning, ParameterError
+from hipwear.model.trial import Trial, simulate_trial
+
+from fmu_driver import Driver
+
+STRIDES = (0.9, 1.1, 1.3, 1.0)
+COARSE = dict(mesh_resolution=np.radians(4.0))   # the cycle logic is mesh-independent: a quick mesh
+
+
+def warped(iso, periods=STRIDES) -> Trial:
+    """ISO 14242-1 strides time-warped to the given lengths [s]: the same angles and loads, slower or faster."""
+    return Trial.from_activities([replace(iso, time=iso.time * T, omega=iso.omega / T, period=T, name=f"iso x{T}")
+                                  for T in periods], "warped-iso")
+
+
+def quiet(fn, *a, **k):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", HipwearWarning)
+        return fn(*a, **k)
+
+
+def test_strides_of_any_length_each_booked_over_its_own_window(iso):
+    trial = warped(iso)
+    res = quiet(simulate_trial, trial, hw.Parameters(cycle_mode="master", **COARSE))
+    assert [round(c.duration, 12) for c in res.cycles] == list(STRIDES[:3])   # the last stride has no end mark
+    assert [c.start for c in res.cycles] == pytest.approx([0.0, 0.9, 2.0], abs=1e-12)
+    for k, cyc in enumerate(res.cycles):
+        alone = quiet(hw.simulate, trial.cycle_activity(k), hw.Parameters(**COARSE))
+        for law in res.laws:
+            assert cyc.wear_volume[law] == pytest.approx(alone.wear_volume(law), rel=1e-12)
+            assert cyc.wear_depth_max[law] == pytest.approx(alone.wear_depth_max(law), rel=1e-12)
+        assert cyc.cross_shear_mean == pytest.approx(alone.cross_shear_mean, rel=1e-12)
+    for law in res.laws:   # the totals are the cycles' sum
+        assert res.wear_volume(law) == pytest.approx(sum(c.wear_volume[law] for c in res.cycles), rel=1e-12)
+    # a slower stride slides the same angles more slowly: the same sliding distance, and with Archard's
+    # constant factor the same wear (pressure x distance), whatever the stride's length
+    v = [c.wear_volume["archard_constant"] for c in res.cycles]
+    assert max(v) / min(v) - 1 < 1e-9
+
+
+def test_a_periodic_input_cut_at_its_heel_strikes_books_what_the_clock_books(iso):
+    trial = warped(iso, (1.0,) * 5)
+    clock = quiet(simulate_trial, trial, hw.Parameters(cycle_mode="period", **COARSE))
+    load = quiet(simulate_trial, trial, hw.Parameters(cycle_mode="load", **COARSE))
+    # the ISO cycle starts with the load rising: the detector has seen no swing yet, so the first strike
+    # it finds is the second cycle's rise (in the ISO load's first 13 %), and the last cycle has no end
+    assert len(clock.cycles) == 5 and len(load.cycles) == 3
+    assert 1.0 < load.cycles[0].start < 1.13
+    assert load.partial_time == pytest.approx(load.cycles[0].start)
+    for cyc in load.cycles:
+        assert cyc.duration == pytest.approx(1.0, rel=1e-12)
+        for law in load.laws:
+            assert cyc.wear_volume[law] == pytest.approx(clock.cycles[0].wear_volume[law], rel=1e-9)
+
+
+def test_the_fixed_clock_says_when_the_gait_is_not_periodic_with_it(iso):
+    slow = warped(iso, (1.1,) * 3)
+    with pytest.warns(HipwearWarning, match=r"cycle_period = 1 s, but the load rises at heel strike every 1\.1 s"):
+        simulate_trial(slow, hw.Parameters(cycle_mode="period", **COARSE))
+    with warnings.catch_warnings():    # periodic with the clock: not a word about the period
+        warnings.simplefilter("error", HipwearWarning)
+        try:
+            simulate_trial(warped(iso, (1.0,) * 3), hw.Parameters(cycle_mode="period", **COARSE))
+        except HipwearWarning as w:
+            assert "heel strike" not in str(w)
+
+
+def test_the_first_partial_cycle_is_said_and_not_booked(iso):
+    trial = warped(iso, (1.0,) * 3)
+    late = replace(trial, cycle_starts=(0.5, 1.5, 2.5))
+    with pytest.warns(HipwearWarning, match=r"the first 0\.5 s, before the first cycle start at t = 0\.5 s"):
+        res = simulate_trial(late, hw.Parameters(cycle_mode="master", **COARSE))
+    assert len(res.cycles) == 2 and res.partial_time == pytest.approx(0.5)
+
+
+def test_bad_cycle_inputs_get_one_line(iso):
+    acc = hw.WearAccumulator(hw.Parameters(cycle_mode="master", **COARSE))
+    load, omega = [0, 0, 1500.0], [0.0, 1.0, 0.0]
+    acc.step(0.01, load, omega, new_cycle=True)
+    with pytest.raises(ParameterError, match="cycle_index.*at least two steps"):
+        acc.step(0.01, load, omega, new_cycle=True)
+    with pytest.raises(ParameterError, match="new_cycle"):
+        acc.step(0.01, load, omega, new_cycle="yes")
+    for _ in range(2):
+        acc.step(40.0, load, omega)
+    with pytest.raises(ParameterError, match=r"no new cycle for 120\.01 s.*is it connected"):
+        acc.step(40.0, load, omega)
+    acc.step(0.01, load, omega, new_cycle=True)   # the refusal changed nothing: the master can go on
+    assert acc.cycles_completed == 1 and acc.last_cycle_duration == pytest.approx(80.01)
+    with pytest.raises(ParameterError, match="cycle_starts"):
+        simulate_trial(replace(warped(iso, (1.0,)), cycle_starts=()), hw.Parameters(cycle_mode="master"))
+    with pytest.raises(ParameterError, match="none was booked"):
+        quiet(simulate_trial, warped(iso, (1.0,)), hw.Parameters(cycle_mode="load", **COARSE))
+
+
+# ------------------------------------------------------------------ the FMU with the master's cycle input
+def drive(driver: Driver, trial: Trial) -> None:
+    index = trial.cycle_index()
+    dts = np.diff(trial.time)
+    for k in range(trial.steps):
+        driver.inputs(trial.load[k], trial.omega[k])
+        driver.set("cycle_index", int(index[k]))
+        assert driver.step(float(dts[k])) == 0, driver.messages[-3:]
+
+
+@pytest.mark.parametrize("runtime", ["native", "python"])
+def test_the_fmu_with_the_masters_cycles_equals_simulate_trial(iso, fmu_path, python_fmu_path, runtime):
+    trial = warped(iso)
+    prm = hw.Parameters(cycle_mode="master", **COARSE)
+    ref = quiet(simulate_trial, trial, prm)
+    path = fmu_path if runtime == "native" else python_fmu_path
+    d = Driver(str(path), start_values={"cycle_mode": "master", "mesh_resolution": COARSE["mesh_resolution"]})
+    drive(d, trial)
+    assert d.get("cycles_completed") == len(ref.cycles) == 3
+    assert d.get("last_cycle_duration") == pytest.approx(ref.cycles[-1].duration, rel=1e-12)
+    for law in ref.laws:
+        assert d.get(f"wear_volume_{law}") == pytest.approx(ref.wear_volume(law), rel=1e-9)
+        assert d.get(f"wear_depth_max_{law}") == pytest.approx(ref.wear_depth_max(law), rel=1e-9)
+    d.close()
+
+
+def test_the_fmu_refuses_a_cycle_index_that_jumps_and_says_when_it_is_ignored(fmu_path, python_fmu_path):
+    for path in (fmu_path, python_fmu_path):
+        d = Driver(str(path), start_values={"cycle_mode": "master", **COARSE})
+        d.inputs([0, 0, 1500.0], [0, 1.0, 0])
+        d.set("cycle_index", 2)
+        assert d.step(0.01) == 3
+        assert "cycle_index = 2 is invalid: valid is 0 (the cycle goes on) or 1" in d.messages[-1][1]
+        d.set("cycle_index", 1)
+        assert d.step(0.01) == 0     # nothing changed by the refusal
+        d.close()
+        d = Driver(str(path), start_values=COARSE)
+        d.inputs([0, 0, 1500.0], [0, 1.0, 0])
+        for k in range(3):
+            d.set("cycle_index", k)
+            assert d.step(0.01) == 0
+        said = [m for st, m in d.messages if "cycle_mode = 'period'" in m]
+        assert len(said) == 1 and "ignored" in said[0]
+        d.close()
+
+
+def test_the_fmu_warns_once_with_the_period_it_sees(iso, fmu_path, python_fmu_path):
+    slow = warped(iso, (1.1,) * 3)
+    for path in (fmu_path, python_fmu_path):
+        d = Driver(str(path), start_values=COARSE)       # cycle_period left at its default, 1 s
+        dts = np.diff(slow.time)
+        for k in range(slow.steps):
+            d.inputs(slow.load[k], slow.omega[k])
+            assert d.step(float(dts[k])) == 0
+        said = [m for st, m in d.messages if st == 1 and "heel strike every" in m]
+        assert len(said) == 1 and "every 1.1 s" in said[0] and "cycle_mode = 'master'" in said[0]
+        d.close()
+
+
+def test_the_fmi3_fmu_with_the_masters_cycles_equals_simulate_trial(iso, tmp_path_factory):
+    from fmpy import extract, read_model_description
+    from fmpy.fmi3 import FMU3Slave
+    from hipwear.fmu_src.build import build_fmu
+    from hipwear.fmu_src.native_build import find_cc
+    if find_cc() is None:
+        pytest.skip("the FMI 3.0 FMU is native: it needs a C compiler")
+    path = str(build_fmu(tmp_path_factory.mktemp("fmi3c") / "HipWear.fmu", fmi=3))
+    trial = warped(iso)
+    ref = quiet(simulate_trial, trial, hw.Parameters(cycle_mode="master", **COARSE))
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU3Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName="t")
+    fmu.instantiate(loggingOn=True)
+    fmu.setString([vr["cycle_mode"]], ["master"])
+    fmu.setFloat64([vr["mesh_resolution"]], [COARSE["mesh_resolution"]])
+    fmu.enterInitializationMode(startTime=0.0)
+    fmu.exitInitializationMode()
+    index, dts, t = trial.cycle_index(), np.diff(trial.time), 0.0
+    names = [vr[n] for n in ("load_x", "load_y", "load_z", "omega_x", "omega_y", "omega_z")]
+    for k in range(trial.steps):
+        fmu.setFloat64(names, [*map(float, trial.load[k]), *map(float, trial.omega[k])])
+        fmu.setInt32([vr["cycle_index"]], [int(index[k])])
+        fmu.doStep(currentCommunicationPoint=t, communicationStepSize=float(dts[k]))
+        t += float(dts[k])
+    assert fmu.getInt32([vr["cycles_completed"]])[0] == 3
+    for law in ref.laws:
+        assert fmu.getFloat64([vr[f"wear_volume_{law}"]])[0] == pytest.approx(ref.wear_volume(law), rel=1e-9)
+        assert fmu.getFloat64([vr[f"wear_depth_max_{law}"]])[0] == pytest.approx(ref.wear_depth_max(law), rel=1e-9)
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+def test_a_trial_file_round_trips_and_bad_cycle_columns_are_one_line(iso, tmp_path):
+    from hipwear.io.trials import load_trial, save_trial
+    trial = warped(iso)
+    path = save_trial(trial, tmp_path / "t.csv")
+    back = load_trial(path)
+    assert np.array_equal(back.time, trial.time) and np.array_equal(back.load, trial.load)
+    assert back.cycle_starts == pytest.approx(trial.cycle_starts, abs=1e-12)
+    assert np.array_equal(back.cycle_index(), trial.cycle_index())
+    text = path.read_text().splitlines()
+    head = next(i for i, ln in enumerate(text) if ln.startswith("time"))
+    row = text[head + 5].split(",")
+    row[-1] = "3"
+    text[head + 5] = ",".join(row)
+    (tmp_path / "bad.csv").write_text("\n".join(text) + "\n")
+    with pytest.raises(hw.ActivityError, match=r"cycle_index goes from 1 to 3 at data row 5"):
+        load_trial(tmp_path / "bad.csv")
+
+
+def test_run_trial_prints_each_cycle_and_refuses_a_trial_without_cycles(iso, tmp_path, capsys):
+    from hipwear.cli import main
+    from hipwear.io.trials import save_trial
+    path = save_trial(warped(iso), tmp_path / "t.csv")
+    assert main(["run-trial", "--trial", str(path), "--json", str(tmp_path / "s.json")]) == 0
+    out = capsys.readouterr().out
+    assert "3 cycle(s) booked (cycle_mode 'master')" in out
+    import json
+    summary = json.loads((tmp_path / "s.json").read_text())
+    assert [c["duration_s"] for c in summary["cycles"]] == pytest.approx([0.9, 1.1, 1.3])
+    single = save_trial(replace(warped(iso, (1.0,)), cycle_starts=(0.0,)), tmp_path / "one.csv")
+    assert main(["run-trial", "--trial", str(single)]) == 2
+    assert "none was booked" in capsys.readouterr().err
