@@ -159,7 +159,7 @@ RUNTIMES = ("auto", "native", "python")
 
 
 def build_fmu(output: str | Path = "dist/HipWear.fmu", kind: str = "HipWear", runtime: str | bool = "auto",
-              calibrations: tuple = (), activities: tuple = (), fmi: int = 2) -> Path:
+              calibrations: tuple = (), activities: tuple = (), fmi: int = 2, report: list | None = None) -> Path:
     """Build the FMU of `kind` ('HipWear' or 'GaitDriver') at `output` and return its path.
 
     runtime: "native" (HipWear: the wear core in C, fmu_src/native; nothing needed on the target),
@@ -168,11 +168,13 @@ def build_fmu(output: str | Path = "dist/HipWear.fmu", kind: str = "HipWear", ru
     every built-in law has a native formula, else python. calibrations: extra calibration CSVs the
     native HipWear embeds; activities: extra activity CSVs the native GaitDriver embeds (the shipped
     ones always are). True/False: the old flag (python runtime,
-    with or without hipwear's C runtime binary)."""
+    with or without hipwear's C runtime binary). report: if given, receives a line per platform built
+    (and how) and per platform not built (and why)."""
     if kind not in KINDS:
         raise ValueError(f"kind = {kind!r} is invalid: valid is one of {', '.join(KINDS)}")
     from ..io.files import output_file
-    output = Path(output_file(Path(output).resolve(), "--output"))   # checked before the build
+    # checked before the build; absolute, not resolved: a link at the output is replaced, never written through
+    output = Path(output_file(Path(output).absolute(), "--output"))
     if runtime not in (*RUNTIMES, True, False):
         raise ValueError(f"runtime = {runtime!r} is invalid: valid is one of {', '.join(RUNTIMES)}")
     if fmi not in (2, 3):
@@ -181,19 +183,21 @@ def build_fmu(output: str | Path = "dist/HipWear.fmu", kind: str = "HipWear", ru
         if kind != "HipWear" or runtime == "python":
             raise ValueError("--fmi 3 builds the native HipWear.fmu only (--kind HipWear, --runtime native or auto)")
         from .native_build import build_native
-        return build_native(output, tuple(Path(c) for c in calibrations), fmi=3)
+        return build_native(output, tuple(Path(c) for c in calibrations), fmi=3, report=report)
     if runtime in ("auto", "native"):
         from .native_build import NotNative, build_native, build_native_gait_driver
         try:
             if kind == "GaitDriver":
-                return build_native_gait_driver(output, tuple(Path(a) for a in activities))
-            return build_native(output, tuple(Path(c) for c in calibrations))
+                return build_native_gait_driver(output, tuple(Path(a) for a in activities), report=report)
+            return build_native(output, tuple(Path(c) for c in calibrations), report=report)
         except NotNative:
             if runtime == "native":
                 raise
     if calibrations or activities:
         raise ValueError("calibrations and activities are embedded by the native runtime only (the python runtime "
                          "reads their paths at run time)")
+    if report is not None:
+        report.append("linux64 (the python runtime: needs the Python that built it)")
     return build_python_fmu(output, kind, runtime is not False)
 
 

@@ -178,7 +178,7 @@ class HipWear(Fmi2Slave):
             n, period = acc.mesh.size, acc.params.cycle_period
             if limits.step_node_steps(n, step_size, period, acc.field) > limits.MAX_STEP_NODE_STEPS:
                 self._log_error(f"communicationStepSize = {step_size!r} s is invalid: valid is "
-                                f"(0, {limits.longest_step(n, period, acc.field):g}] s (a step may cost at most "
+                                f"(0, {limits.longest_step(n, period, acc.field):.10g}) s (a step may cost at most "
                                 f"{limits.MAX_STEP_NODE_STEPS:g} node-steps: {n} nodes times the cycles it spans; "
                                 "book more real cycles per simulated cycle with cycles_per_period)")
                 return False

@@ -9,6 +9,7 @@ scipy, matplotlib, fmpy and pythonfmu only. The rest is optional:
     vtk    meshio       VTK output for ParaView (`--vtk`)
     xlsx   openpyxl     OrthoLoad workbooks read directly (`hipwear import-loads --force X.xlsx`)
     opensim opensim     OpenSim's own analyses and OpenSim in the loop (`hipwear opensim-trial`)
+    targets ziglang     zig cc: HipWear.fmu's Linux binaries for glibc 2.17 and aarch64 (`build-fmu`)
 
 `require` imports one of them or raises MissingExtraError naming the extra to install.
 """
@@ -21,7 +22,7 @@ from .errors import MissingExtraError
 
 #: extra -> the import names it brings
 EXTRAS = {"fast": ("numba",), "fe": ("skfem",), "sweep": ("dask", "distributed", "SALib"), "vtk": ("meshio",),
-          "xlsx": ("openpyxl",), "opensim": ("opensim",)}
+          "xlsx": ("openpyxl",), "opensim": ("opensim",), "targets": ("ziglang",)}
 
 
 def require(module: str, extra: str, what: str) -> ModuleType:

@@ -26,6 +26,26 @@ def c_host(tmp_path_factory):
     return exe
 
 
+def unpack_for_c_host(fmu, folder, activity, cycles: int):
+    """Unzip an FMU into folder/u and write the input CSV the C hosts play (tests/c_host: time,
+    load_x..omega_z, one row per step, a closing row) for `cycles` cycles of an activity; returns the
+    value references by name (from the modelDescription), the model root element and the CSV path."""
+    import xml.etree.ElementTree as ET
+    import zipfile
+    with zipfile.ZipFile(fmu) as z:
+        z.extractall(folder / "u")
+    root = ET.parse(folder / "u" / "modelDescription.xml").getroot()
+    vr = {v.get("name"): v.get("valueReference") for v in root.find("ModelVariables")}
+    rows = ["time,load_x,load_y,load_z,omega_x,omega_y,omega_z"]
+    t, loads, omegas = activity.samples()
+    for cyc in range(cycles):
+        for k in range(len(t)):
+            rows.append(",".join(repr(float(x)) for x in (cyc * activity.period + t[k], *loads[k], *omegas[k])))
+    rows.append(",".join(repr(float(x)) for x in (cycles * activity.period, *loads[0], *omegas[0])))
+    (folder / "in.csv").write_text("\n".join(rows) + "\n")
+    return vr, root, folder / "in.csv"
+
+
 @pytest.fixture(scope="session")
 def iso():
     return hw.load_activity("iso14242-1")

@@ -564,7 +564,7 @@ def test_a_step_of_1e17_s_is_refused_at_once_with_the_longest_step_allowed():
     import time
     acc = hw.WearAccumulator(hw.Parameters())
     t0 = time.perf_counter()
-    with pytest.raises(hw.ParameterError, match=r"step_size = 1e\+17 s is invalid: valid is \(0, \d+\] s on this mesh"):
+    with pytest.raises(hw.ParameterError, match=r"step_size = 1e\+17 s is invalid: valid is \(0, \d+\) s on this mesh"):
         acc.step(1e17, [0, 0, 2000], [0, 1, 0])
     assert time.perf_counter() - t0 < 5 and acc.cycles_completed == 0
 

@@ -235,3 +235,35 @@ def test_run_trial_prints_each_cycle_and_refuses_a_trial_without_cycles(iso, tmp
     single = save_trial(replace(warped(iso, (1.0,)), cycle_starts=(0.0,)), tmp_path / "one.csv")
     assert main(["run-trial", "--trial", str(single)]) == 2
     assert "none was booked" in capsys.readouterr().err
+
+
+def test_a_state_saved_mid_cycle_restores_the_cycle_marks(iso, fmu_path, python_fmu_path):
+    """The master's cycle count and the running cycle travel with the FMU state: restored (also from
+    bytes) mid-stride, the rest of the trial books what it booked the first time."""
+    trial = warped(iso)
+    index, dts = trial.cycle_index(), np.diff(trial.time)
+    for path in (fmu_path, python_fmu_path):
+        d = Driver(str(path), start_values={"cycle_mode": "master", **COARSE})
+        half = 150    # inside the second stride
+
+        def run(frm, d=d):
+            for k in range(frm, trial.steps):
+                d.inputs(trial.load[k], trial.omega[k])
+                d.set("cycle_index", int(index[k]))
+                assert d.step(float(dts[k])) == 0, d.messages[-2:]
+            return [d.get(n) for n in ("cycles_completed", "last_cycle_duration", "wear_volume_liu_cross_shear")]
+        for k in range(half):
+            d.inputs(trial.load[k], trial.omega[k])
+            d.set("cycle_index", int(index[k]))
+            assert d.step(float(dts[k])) == 0
+        st = d.fmu.getFMUstate()
+        blob = d.fmu.serializeFMUstate(st)
+        t_saved = d.t
+        first = run(half)
+        d.fmu.setFMUstate(st)
+        d.t = t_saved
+        assert run(half) == first
+        d.fmu.setFMUstate(d.fmu.deSerializeFMUstate(blob))
+        d.t = t_saved
+        assert run(half) == first and first[0] == 3
+        d.close()

@@ -83,3 +83,27 @@ def test_no_description_contradicts_the_default_rim_rule():
     from hipwear.model.parameters import DESCRIPTIONS
     for text in [v.description for v in all_variables()] + list(DESCRIPTIONS.values()):
         assert not DROPPED_AS_DEFAULT.search(text), text
+
+
+def _python_block(page: Path, after: str) -> str:
+    text = page.read_text(encoding="utf-8").split(after, 1)[1]
+    return re.search(r"```python\n(.*?)```", text, re.S).group(1)
+
+
+def test_the_readme_tour_runs_as_written():
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        exec(compile(_python_block(ROOT / "README.md", "## A short tour"), "README tour", "exec"), {})
+
+
+@pytest.mark.fmu
+def test_the_guides_fmpy_snippet_runs_and_gives_the_cores_wear(fmu_path):
+    import hipwear as hw
+    code = _python_block(ROOT / "docs" / "fmu-guide.md", "## Driving it from fmpy").replace("dist/HipWear.fmu",
+                                                                                             str(fmu_path))
+    scope: dict = {}
+    exec(compile(code, "fmu-guide fmpy snippet", "exec"), scope)
+    act = hw.load_activity("prosim")
+    ref = hw.simulate(act, hw.Parameters(), cycles=1e6)
+    assert scope["res"]["wear_volume"][-1] == pytest.approx(ref.wear_volume("archard_constant"), rel=1e-9)

@@ -179,24 +179,15 @@ def test_a_c_master_runs_it_like_fmpy_without_python(fmu3, iso, tmp_path):
     """A non-Python master (tests/c_host/fmi3_host.c, dlopen and the FMI 3.0 calls) under env -i:
     its scalars and arrays equal fmpy's. (fmi-sim 0.7 reads one value of every output, arrays
     included, so it cannot run an FMU with array outputs: its FMI 2.0 test stands.)"""
-    import xml.etree.ElementTree as ET
     cc = shutil.which("cc") or shutil.which("gcc")
     if cc is None:
         pytest.skip("needs a C compiler for the host")
     exe = tmp_path / "fmi3_host"
     src = __import__("pathlib").Path(__file__).parent / "c_host" / "fmi3_host.c"
     subprocess.run([cc, "-O1", "-o", str(exe), str(src), "-ldl"], check=True)
-    with zipfile.ZipFile(fmu3) as z:
-        z.extractall(tmp_path / "u")
-    root = ET.parse(tmp_path / "u" / "modelDescription.xml").getroot()
-    vr = {v.get("name"): v.get("valueReference") for v in root.find("ModelVariables")}
-    rows = ["time,load_x,load_y,load_z,omega_x,omega_y,omega_z"]
+    from conftest import unpack_for_c_host
+    vr, root, _ = unpack_for_c_host(fmu3, tmp_path, iso, 2)
     t, loads, omegas = iso.samples()
-    for cyc in range(2):
-        for k in range(len(t)):
-            rows.append(",".join(repr(float(x)) for x in (cyc + t[k], *loads[k], *omegas[k])))
-    rows.append(",".join(repr(float(x)) for x in (2.0, *loads[0], *omegas[0])))
-    (tmp_path / "in.csv").write_text("\n".join(rows) + "\n")
     ins = ",".join(vr[n] for n in ("load_x", "load_y", "load_z", "omega_x", "omega_y", "omega_z"))
     scalars = [n for n in vr if n.startswith("wear_volume")]
     arrays = ["wear_depth_map", "node_xc"]
@@ -217,3 +208,107 @@ def test_a_c_master_runs_it_like_fmpy_without_python(fmu3, iso, tmp_path):
     for n in arrays:
         got = np.array([float(x) for x in out[f"A{vr[n]}"].split(",")])
         np.testing.assert_allclose(got, s.array(n), rtol=1e-12, atol=1e-300, err_msg=n)
+
+
+def test_every_refusal_of_a_getter_or_setter_carries_a_line(fmu3):
+    """Wrong nValues, NULL arrays and a structural parameter derived from a value out of its range: each
+    fmi3Error comes with one log line naming the fmi3 function and what is valid (#33, item 4); nodes is
+    never computed from an invalid mesh_resolution (#33, item 2: 1e-9 rad would be 4e17 nodes)."""
+    from ctypes import POINTER, c_double, c_int32, c_uint32, c_uint64
+    from fmpy import extract, read_model_description
+    from fmpy.fmi3 import FMU3Slave
+    md = read_model_description(str(fmu3))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    log: list = []
+    fmu = FMU3Slave(guid=md.guid, unzipDirectory=extract(str(fmu3)), modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName="r")
+    fmu.instantiate(logMessage=lambda env, st, cat, msg: log.append(msg.decode()), loggingOn=True)
+    one = (c_uint32 * 1)(vr["cycles_completed"])
+    ints = (c_int32 * 2)()
+    calls = [
+        ("fmi3GetInt32", lambda: fmu.fmi3GetInt32(fmu.component, one, 1, ints, 2), "nValues = 2 is invalid"),
+        ("fmi3GetInt32", lambda: fmu.fmi3GetInt32(fmu.component, one, 1, POINTER(c_int32)(), 1), "value = NULL"),
+        ("fmi3SetFloat64", lambda: fmu.fmi3SetFloat64(fmu.component, (c_uint32 * 1)(vr["load_x"]), 1,
+                                                      (c_double * 2)(), 2), "nValues = 2 is invalid"),
+        ("fmi3GetUInt64", lambda: fmu.fmi3GetUInt64(fmu.component, (c_uint32 * 1)(vr["nodes"]), 1,
+                                                    (c_uint64 * 3)(), 3), "nValues = 3 is invalid"),
+    ]
+    from fmpy.fmi1 import FMICallException
+    for fn, call, text in calls:
+        del log[:]
+        with pytest.raises(FMICallException):
+            call()
+        assert any(fn in m and text in m for m in log), (fn, log)
+    fmu.setFloat64([vr["mesh_resolution"]], [1e-9])
+    del log[:]
+    with pytest.raises(FMICallException):
+        fmu.getUInt64([vr["nodes"]])
+    assert any("fmi3GetUInt64: nodes follows from mesh_resolution" in m and "mesh_resolution = 1e-09 rad is invalid"
+               in m for m in log), log
+    with pytest.raises(FMICallException):
+        fmu.getFloat64([vr["wear_depth_map"]], nValues=1)
+    fmu.freeInstance()
+
+
+def test_fmi2_setreal_with_null_values_says_so(fmu_path):
+    from ctypes import POINTER, c_double, c_uint32
+    from fmu_driver import Driver
+    from fmpy.fmi1 import FMICallException
+    d = Driver(str(fmu_path))
+    with pytest.raises(FMICallException):
+        d.fmu.fmi2SetReal(d.fmu.component, (c_uint32 * 1)(d.vr["load_x"]), 1, POINTER(c_double)())
+    assert any("fmi2SetReal: value = NULL with nvr = 1" in m for _, m in d.messages), d.messages[-3:]
+    d.close()
+
+
+def test_fmi3_modes_as_the_standard_has_them(fmu3, tmp_path):
+    """eventModeUsed refused (no Event Mode declared), Configuration Mode tracked (entered from and left to
+    Instantiated; only nodes may be set in it), fmi3EnterStepMode refused (Step Mode follows initialization
+    without Event Mode), and the binary exports fmi3 functions only (#33, item 5)."""
+    from ctypes import c_uint32, c_uint64
+    from fmpy import extract, read_model_description
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi3 import FMU3Slave
+    md = read_model_description(str(fmu3))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    unzip = extract(str(fmu3))
+    log: list = []
+
+    def slave():
+        s = FMU3Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier,
+                      instanceName="m")
+        return s
+    s = slave()
+    with pytest.raises(Exception, match="Failed to instantiate"):   # fmpy's own exception class: Exception
+        s.instantiate(eventModeUsed=True, logMessage=lambda e, st, c, m: log.append(m.decode()))
+    assert any("eventModeUsed = true is invalid" in m for m in log), log
+    s = slave()
+    s.instantiate(logMessage=lambda e, st, c, m: log.append(m.decode()), loggingOn=True)
+    del log[:]
+    with pytest.raises(FMICallException):
+        s.exitConfigurationMode()
+    assert "fmi3ExitConfigurationMode is allowed only in Configuration Mode" in log[-1]
+    s.enterConfigurationMode()
+    with pytest.raises(FMICallException):
+        s.enterConfigurationMode()
+    with pytest.raises(FMICallException):
+        s.setFloat64([vr["cup_inclination"]], [0.7])
+    assert "fmi3SetFloat64 is not allowed in Configuration Mode" in log[-1]
+    s.fmi3SetUInt64(s.component, (c_uint32 * 1)(vr["nodes"]), 1, (c_uint64 * 1)(5156), 1)
+    with pytest.raises(FMICallException):
+        s.enterInitializationMode(startTime=0.0)
+    assert "call fmi3ExitConfigurationMode first" in log[-1]
+    s.exitConfigurationMode()
+    s.enterInitializationMode(startTime=0.0)
+    s.exitInitializationMode()
+    with pytest.raises(FMICallException):
+        s.enterStepMode()
+    assert "fmi3EnterStepMode is allowed only in Event Mode" in log[-1]
+    s.doStep(0.0, 0.01)
+    s.terminate()
+    s.freeInstance()
+    if shutil.which("nm"):
+        so = next(__import__("pathlib").Path(unzip).glob("binaries/x86_64-linux/*.so"))
+        names = subprocess.run(["nm", "-D", "--defined-only", str(so)], capture_output=True, text=True).stdout.split()
+        exported = [n for n in names if n.startswith("fmi")]
+        assert exported and all(n.startswith("fmi3") for n in exported), [n for n in exported if "fmi2" in n][:3]

@@ -232,6 +232,7 @@ OPTIONS = {
     "import-opensim": ["--reaction", "--coordinates", "--side", "--cycle", "--output", "--samples"],
     "import-loads": ["--force", "--kinematics", "--side", "--acts-on", "--body-weight", "--cycle", "--output",
                      "--samples"],
+    "run-trial": ["--trial", "--cycle-mode", "--json", "--config"],
 }
 VALUES = st.sampled_from(["iso14242-1", "prosim", "nosuch", "0", "-1", "2.5", "1e6", "1e300", "nan", "inf", "x",
                           "/dev/null", "/dev/full", "-", ".", "", "out.json", "left", "1e-6", "liu_cross_shear"])
@@ -323,3 +324,43 @@ def test_orthoload_workbooks(rows, sheet, tmp_path_factory):
         return
     assert 300 <= bw <= 2000 and pct[0] == 0 and pct[-1] == pytest.approx(100) and np.all(np.diff(pct) > 0)
     assert f.shape == (pct.size, 3) and np.all(np.isfinite(f)) and math.isfinite(bw)
+
+
+@st.composite
+def trial_csvs(draw):
+    """Trial files (hipwear.io.trials): times that may stall or fall back, loads and cycle indices that
+    may jump, fall, be fractional or missing."""
+    lines = ["# source: fuzz"] if draw(st.integers(0, 9)) else []
+    lines.append(draw(st.sampled_from([
+        "time [s],load_x [N],load_y [N],load_z [N],omega_x [rad/s],omega_y [rad/s],omega_z [rad/s],cycle_index [1]",
+        "time [s],load_x [N],load_y [N],load_z [N],omega_x [rad/s],omega_y [rad/s],omega_z [rad/s]",
+        "time [s],load_x [N],load_y [N],load_z [N],omega_x [rad/s],omega_y [rad/s],omega_z [rad/s],cycle_index [s]"])))
+    t, index = 0.0, 0
+    for _ in range(draw(st.integers(0, 40))):
+        t += draw(st.sampled_from([0.05, 0.05, 0.1, 0.0, -0.05, 30.0]))
+        index += draw(st.sampled_from([0, 0, 0, 0, 1, 1, 2, -1]))
+        load = draw(st.sampled_from([0.0, 300.0, 2500.0, 3e4, float("nan")]))
+        w = draw(st.sampled_from([0.0, 1.5, -2.0, 100.0]))
+        lines.append(",".join(map(repr, [t, 0.0, 0.0, load, 0.0, w, 0.1, index + draw(st.sampled_from([0, 0, 0.5]))])))
+    return "\n".join(lines) + "\n"
+
+
+@FUZZ
+@given(text=trial_csvs(), mode=st.sampled_from(["master", "load", "period"]))
+def test_trial_files(text, mode, tmp_path_factory):
+    import warnings
+    p = tmp_path_factory.mktemp("trial") / "t.csv"
+    p.write_text(text)
+    from hipwear.io.trials import load_trial
+    try:
+        trial = load_trial(p)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", hw.HipwearWarning)
+            res = hw.simulate_trial(trial, COARSE.replace(cycle_mode=mode), work_limit=1e8)
+    except hw.HipwearError:
+        return
+    for law in res.laws:
+        v = res.wear_volume(law)
+        assert math.isfinite(v) and v >= 0
+        assert v == pytest.approx(sum(c.wear_volume[law] for c in res.cycles), rel=1e-9, abs=1e-30)
+    assert all(c.duration > 0 for c in res.cycles)

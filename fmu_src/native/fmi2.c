@@ -86,6 +86,27 @@ void free_model(hw_instance *in) {
 }
 
 /* ---------------------------------------------------------------- parameters (hipwear.model.parameters) */
+static int range_ok(const hw_param_check *c, double x) {
+    return isfinite(x) && (c->low_open ? x > c->low : x >= c->low) && (c->high_open ? x < c->high : x <= c->high);
+}
+
+static void range_error(const hw_param_check *c, double x, char *err) {
+    char r[64];
+    hw_repr(x, r, sizeof r);
+    snprintf(err, HW_MSG, "%s = %s%s%s is invalid: valid is %s", c->name, r, c->unit[0] ? " " : "", c->unit, c->range);
+}
+
+int check_range(const char *name, double x, char *err) {
+    for (int k = 0; k < HW_N_PARAMS; k++) {
+        const hw_param_check *c = &HW_PARAM_CHECKS[k];
+        if (c->kind == HW_CHECK_RANGE && strcmp(c->name, name) == 0 && !range_ok(c, x)) {
+            range_error(c, x, err);
+            return -1;
+        }
+    }
+    return 0;
+}
+
 static int check_parameters(const hw_params *p, char *err) {
     char r[600];
     for (int k = 0; k < HW_N_PARAMS; k++) {
@@ -93,11 +114,8 @@ static int check_parameters(const hw_params *p, char *err) {
         const char *base = (const char *)p + c->offset;
         if (c->kind == HW_CHECK_RANGE) {
             double x = *(const double *)base;
-            int ok = isfinite(x) && (c->low_open ? x > c->low : x >= c->low) && (c->high_open ? x < c->high : x <= c->high);
-            if (!ok) {
-                hw_repr(x, r, sizeof r);
-                snprintf(err, HW_MSG, "%s = %s%s%s is invalid: valid is %s", c->name, r, c->unit[0] ? " " : "", c->unit,
-                         c->range);
+            if (!range_ok(c, x)) {
+                range_error(c, x, err);
                 return -1;
             }
         } else if (c->kind == HW_CHECK_CHOICE) {
@@ -151,7 +169,7 @@ void refresh(hw_instance *in, const hw_step_state *st) {
     in->b[VR_worn_through] = hw_worn_through(a, in->wear_law);
 }
 
-void notice(void *env, const char *text) { logf_((hw_instance *)env, fmi2Warning, "%s", text); }
+void log_notice(void *env, const char *text) { logf_((hw_instance *)env, fmi2Warning, "%s", text); }
 
 /* HipWear.exit_initialization_mode: the parameters checked and the model built */
 int initialize(hw_instance *in, char *err) {
@@ -176,7 +194,7 @@ int initialize(hw_instance *in, char *err) {
         return -1;
     }
     if (hw_accumulator_init(&in->acc, &p, in->r[VR_cycles_per_period], in->s[VR_wear_law], err)) return -1;
-    in->acc.notice = notice;
+    in->acc.notice = log_notice;
     in->acc.notice_env = in;
     in->wear_law = hw_law_index(in->s[VR_wear_law]);
     in->acc_ok = 1;
@@ -210,10 +228,10 @@ hw_instance *new_instance(const char *name, int logging, const fmi2CallbackFunct
 }
 
 /* ---------------------------------------------------------------- the FMI functions */
-HW_EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
-HW_EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
+HW_EXPORT2 const char *fmi2GetTypesPlatform(void) { return "default"; }
+HW_EXPORT2 const char *fmi2GetVersion(void) { return "2.0"; }
 
-HW_EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
+HW_EXPORT2 fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
                                         const fmi2CallbackFunctions *cb, fmi2Boolean visible, fmi2Boolean logging) {
     hw_instance tmp;
     memset(&tmp, 0, sizeof tmp);
@@ -251,7 +269,7 @@ static void free_states(hw_instance *in) {
     in->states = NULL;
 }
 
-HW_EXPORT void fmi2FreeInstance(fmi2Component c) {
+HW_EXPORT2 void fmi2FreeInstance(fmi2Component c) {
     LOCK();
     hw_instance **pp = &instances, *in = NULL;
     for (; *pp; pp = &(*pp)->next)
@@ -271,13 +289,13 @@ HW_EXPORT void fmi2FreeInstance(fmi2Component c) {
 }
 
 
-HW_EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String cats[]) {
+HW_EXPORT2 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String cats[]) {
     INSTANCE("fmi2SetDebugLogging");
     in->logging_on = on != 0;
     return fmi2OK;
 }
 
-HW_EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tol_defined, fmi2Real tol, fmi2Real start,
+HW_EXPORT2 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tol_defined, fmi2Real tol, fmi2Real start,
                                          fmi2Boolean stop_defined, fmi2Real stop) {
     INSTANCE("fmi2SetupExperiment");
     char r[48], q[48];
@@ -301,7 +319,7 @@ HW_EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tol_define
     return fmi2OK;
 }
 
-HW_EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
+HW_EXPORT2 fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
     INSTANCE("fmi2EnterInitializationMode");
     if (in->life != INSTANTIATED) {
         logf_(in, fmi2Error, "HipWear: fmi2EnterInitializationMode is allowed only after fmi2Instantiate (it is %s)",
@@ -312,7 +330,7 @@ HW_EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
     return fmi2OK;
 }
 
-HW_EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
+HW_EXPORT2 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     INSTANCE("fmi2ExitInitializationMode");
     if (in->life != INITIALIZATION) {
         logf_(in, fmi2Error, "HipWear: fmi2ExitInitializationMode is allowed only in initialization mode (it is %s)",
@@ -342,7 +360,7 @@ HW_EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     return fmi2OK;
 }
 
-HW_EXPORT fmi2Status fmi2Terminate(fmi2Component c) {
+HW_EXPORT2 fmi2Status fmi2Terminate(fmi2Component c) {
     INSTANCE("fmi2Terminate");
     if (in->life != STEPPING) {
         logf_(in, fmi2Error, "HipWear: fmi2Terminate is allowed only after fmi2ExitInitializationMode (it is %s)",
@@ -363,7 +381,7 @@ HW_EXPORT fmi2Status fmi2Terminate(fmi2Component c) {
     return fmi2OK;
 }
 
-HW_EXPORT fmi2Status fmi2Reset(fmi2Component c) {
+HW_EXPORT2 fmi2Status fmi2Reset(fmi2Component c) {
     INSTANCE("fmi2Reset");
     free_model(in);
     set_starts(in);
@@ -374,6 +392,7 @@ HW_EXPORT fmi2Status fmi2Reset(fmi2Component c) {
     in->prev_cycle_index = in->said_index_ignored = 0;
     in->init_error[0] = 0;
     in->nodes_param = -1;
+    in->configuring = 0;
     return fmi2OK;
 }
 
@@ -394,7 +413,7 @@ fmi2Status do_step(hw_instance *in, double t, double h) {
         hw_repr(h, r, sizeof r);
         if (longest > 0)
             logf_(in, fmi2Error, "HipWear step at t = %g s refused: communicationStepSize = %s s is invalid: valid is "
-                  "(0, %g] s (a step may cost at most %g node-steps: %d nodes times the cycles it spans; book more real "
+                  "(0, %.10g) s (a step may cost at most %g node-steps: %d nodes times the cycles it spans; book more real "
                   "cycles per simulated cycle with cycles_per_period)", t, r, longest, HW_MAX_STEP_NODE_STEPS, n);
         else
             logf_(in, fmi2Error, "HipWear step at t = %g s refused: communicationStepSize = %s s is invalid: a step on "
@@ -449,7 +468,7 @@ fmi2Status do_step(hw_instance *in, double t, double h) {
     return fmi2OK;
 }
 
-HW_EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_prior) {
+HW_EXPORT2 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_prior) {
     INSTANCE("fmi2DoStep");
     char r[48], q[48];
     if (in->life != STEPPING) {
@@ -483,7 +502,7 @@ HW_EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boo
     return st;
 }
 
-HW_EXPORT fmi2Status fmi2CancelStep(fmi2Component c) {
+HW_EXPORT2 fmi2Status fmi2CancelStep(fmi2Component c) {
     INSTANCE("fmi2CancelStep");
     logf_(in, fmi2Error, "HipWear: fmi2CancelStep: steps are synchronous, there is nothing to cancel");
     return fmi2Error;

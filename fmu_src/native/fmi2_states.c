@@ -231,7 +231,7 @@ static int restore(hw_instance *in, hw_buf *blob, char *err) {
     if (have_fresh) {
         free_model(in);
         in->acc = fresh;
-        in->acc.notice = notice;
+        in->acc.notice = log_notice;
         in->acc.notice_env = in;
         in->acc_ok = 1;
         in->wear_law = hw_law_index(in->s[VR_wear_law]);
@@ -260,7 +260,7 @@ static hw_fmu_state *own_state(hw_instance *in, fmi2FMUstate s) {
     return NULL;
 }
 
-HW_EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
+HW_EXPORT2 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
     INSTANCE("fmi2GetFMUstate");
     if (!state) {
         logf_(in, fmi2Error, "HipWear: fmi2GetFMUstate: FMUstate = NULL is invalid: valid is a pointer to a state");
@@ -291,7 +291,7 @@ HW_EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
     return fmi2OK;
 }
 
-HW_EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
+HW_EXPORT2 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
     INSTANCE("fmi2SetFMUstate");
     if (!state) {
         logf_(in, fmi2Error, "HipWear: fmi2SetFMUstate: a NULL state is invalid: valid is a state of this instance");
@@ -310,7 +310,7 @@ HW_EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
     return fmi2OK;
 }
 
-HW_EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
+HW_EXPORT2 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
     INSTANCE("fmi2FreeFMUstate");
     if (!state || !*state) return fmi2OK;
     hw_fmu_state **pp = &in->states;
@@ -328,7 +328,7 @@ HW_EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
     return fmi2Error;
 }
 
-HW_EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
+HW_EXPORT2 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
     INSTANCE("fmi2SerializedFMUstateSize");
     hw_fmu_state *s = state ? own_state(in, state) : NULL;
     if (!s || !size) {
@@ -339,7 +339,7 @@ HW_EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate st
     return fmi2OK;
 }
 
-HW_EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte data[], size_t size) {
+HW_EXPORT2 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte data[], size_t size) {
     INSTANCE("fmi2SerializeFMUstate");
     hw_fmu_state *s = state ? own_state(in, state) : NULL;
     if (!s) {
@@ -355,7 +355,7 @@ HW_EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, 
     return fmi2OK;
 }
 
-HW_EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte data[], size_t size, fmi2FMUstate *state) {
+HW_EXPORT2 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte data[], size_t size, fmi2FMUstate *state) {
     INSTANCE("fmi2DeSerializeFMUstate");
     char err[HW_MSG];
     if (!state || (!data && size)) {

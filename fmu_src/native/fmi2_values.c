@@ -29,15 +29,13 @@ int check_vr(hw_instance *in, fmi2ValueReference vr, int type, const char *fn) {
     return 0;
 }
 
-int check_settable(hw_instance *in, const fmi2ValueReference vr[], size_t n, int type, const char *fn) {
+int check_settable(hw_instance *in, const fmi2ValueReference vr[], size_t n, const void *values, int type,
+                   const char *fn) {
     if (in->life == TERMINATED) {
         logf_(in, fmi2Error, "HipWear: %s after fmi2Terminate: nothing can be set (call fmi2Reset to start again)", fn);
         return -1;
     }
-    if (n && !vr) {
-        logf_(in, fmi2Error, "HipWear: %s: vr = NULL with nvr = %zu", fn, n);
-        return -1;
-    }
+    if (check_arrays(in, vr, n, values, fn)) return -1;
     for (size_t k = 0; k < n; k++) {
         if (check_vr(in, vr[k], type, fn)) return -1;
         const hw_variable *v = &HW_VARIABLES[vr[k]];
@@ -54,62 +52,78 @@ int check_settable(hw_instance *in, const fmi2ValueReference vr[], size_t n, int
     return 0;
 }
 
-int check_gettable(hw_instance *in, const fmi2ValueReference vr[], size_t n, const void *values, int type,
-                          const char *fn) {
+int check_arrays(hw_instance *in, const fmi2ValueReference vr[], size_t n, const void *values, const char *fn) {
     if (n && (!vr || !values)) {
-        logf_(in, fmi2Error, "HipWear: %s: NULL arrays with nvr = %zu", fn, n);
+        logf_(in, fmi2Error, "HipWear: %s: %s = NULL with nvr = %zu: valid is an array of nvr entries", fn,
+              !vr ? "vr" : "value", n);
         return -1;
     }
+    return 0;
+}
+
+int check_gettable(hw_instance *in, const fmi2ValueReference vr[], size_t n, const void *values, int type,
+                          const char *fn) {
+    if (check_arrays(in, vr, n, values, fn)) return -1;
     for (size_t k = 0; k < n; k++)
         if (check_vr(in, vr[k], type, fn)) return -1;
     return 0;
 }
 
-HW_EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]) {
+/* FMI 3.0's nValues: one value per scalar variable here (the arrays are read by fmi3GetFloat64 alone) */
+int check_counts(hw_instance *in, size_t nvr, size_t n_values, const char *fn) {
+    if (nvr != n_values) {
+        logf_(in, fmi2Error, "HipWear: %s: nValues = %zu is invalid: valid is nValueReferences = %zu (these variables "
+              "are scalars)", fn, n_values, nvr);
+        return -1;
+    }
+    return 0;
+}
+
+HW_EXPORT2 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]) {
     INSTANCE("fmi2GetReal");
     if (check_gettable(in, vr, n, v, HW_REAL, "fmi2GetReal")) return fmi2Error;
     for (size_t k = 0; k < n; k++) v[k] = in->r[vr[k]];
     return fmi2OK;
 }
 
-HW_EXPORT fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]) {
+HW_EXPORT2 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]) {
     INSTANCE("fmi2GetInteger");
     if (check_gettable(in, vr, n, v, HW_INTEGER, "fmi2GetInteger")) return fmi2Error;
     for (size_t k = 0; k < n; k++) v[k] = in->b[vr[k]];
     return fmi2OK;
 }
 
-HW_EXPORT fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]) {
+HW_EXPORT2 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]) {
     INSTANCE("fmi2GetBoolean");
     if (check_gettable(in, vr, n, v, HW_BOOLEAN, "fmi2GetBoolean")) return fmi2Error;
     for (size_t k = 0; k < n; k++) v[k] = in->b[vr[k]] ? fmi2True : fmi2False;
     return fmi2OK;
 }
 
-HW_EXPORT fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]) {
+HW_EXPORT2 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]) {
     INSTANCE("fmi2GetString");
     if (check_gettable(in, vr, n, v, HW_STRING, "fmi2GetString")) return fmi2Error;
     for (size_t k = 0; k < n; k++) v[k] = in->s[vr[k]];
     return fmi2OK;
 }
 
-HW_EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]) {
+HW_EXPORT2 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]) {
     INSTANCE("fmi2SetReal");
-    if (check_settable(in, vr, n, HW_REAL, "fmi2SetReal") || (n && !v)) return fmi2Error;
+    if (check_settable(in, vr, n, v, HW_REAL, "fmi2SetReal")) return fmi2Error;
     for (size_t k = 0; k < n; k++) in->r[vr[k]] = v[k];
     return fmi2OK;
 }
 
-HW_EXPORT fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]) {
+HW_EXPORT2 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]) {
     INSTANCE("fmi2SetInteger");
-    if (check_settable(in, vr, n, HW_INTEGER, "fmi2SetInteger") || (n && !v)) return fmi2Error;
+    if (check_settable(in, vr, n, v, HW_INTEGER, "fmi2SetInteger")) return fmi2Error;
     for (size_t k = 0; k < n; k++) in->b[vr[k]] = v[k];
     return fmi2OK;
 }
 
-HW_EXPORT fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Boolean v[]) {
+HW_EXPORT2 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Boolean v[]) {
     INSTANCE("fmi2SetBoolean");
-    if (check_settable(in, vr, n, HW_BOOLEAN, "fmi2SetBoolean") || (n && !v)) return fmi2Error;
+    if (check_settable(in, vr, n, v, HW_BOOLEAN, "fmi2SetBoolean")) return fmi2Error;
     for (size_t k = 0; k < n; k++) in->b[vr[k]] = v[k] != 0;
     return fmi2OK;
 }
@@ -140,9 +154,9 @@ static void bytes_repr(const unsigned char *s, char *out, size_t size) {   /* Py
     out[k] = 0;
 }
 
-HW_EXPORT fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String v[]) {
+HW_EXPORT2 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String v[]) {
     INSTANCE("fmi2SetString");
-    if (check_settable(in, vr, n, HW_STRING, "fmi2SetString") || (n && !v)) return fmi2Error;
+    if (check_settable(in, vr, n, v, HW_STRING, "fmi2SetString")) return fmi2Error;
     for (size_t k = 0; k < n; k++) {
         const char *name = HW_VARIABLES[vr[k]].name, *why = "";
         if (!v[k]) {
@@ -178,10 +192,10 @@ static fmi2Status no_status(fmi2Component c, const char *fn) {
     return fmi2Error;
 }
 
-HW_EXPORT fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *v) {
+HW_EXPORT2 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *v) {
     return no_status(c, "fmi2GetStatus");
 }
-HW_EXPORT fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *v) {
+HW_EXPORT2 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *v) {
     hw_instance *in = checked(c);
     if (in && s == fmi2LastSuccessfulTime && v) {
         *v = in->time;
@@ -189,10 +203,10 @@ HW_EXPORT fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, 
     }
     return no_status(c, "fmi2GetRealStatus");
 }
-HW_EXPORT fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *v) {
+HW_EXPORT2 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *v) {
     return no_status(c, "fmi2GetIntegerStatus");
 }
-HW_EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *v) {
+HW_EXPORT2 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *v) {
     hw_instance *in = checked(c);
     if (in && s == fmi2Terminated && v) {
         *v = fmi2False;
@@ -200,24 +214,24 @@ HW_EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind 
     }
     return no_status(c, "fmi2GetBooleanStatus");
 }
-HW_EXPORT fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *v) {
+HW_EXPORT2 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *v) {
     return no_status(c, "fmi2GetStringStatus");
 }
 
-HW_EXPORT fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+HW_EXPORT2 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                                                  const fmi2Integer order[], const fmi2Real v[]) {
     INSTANCE("fmi2SetRealInputDerivatives");
     logf_(in, fmi2Error, "HipWear: fmi2SetRealInputDerivatives: inputs are held over a step (canInterpolateInputs = "
           "false)");
     return fmi2Error;
 }
-HW_EXPORT fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+HW_EXPORT2 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                                                   const fmi2Integer order[], fmi2Real v[]) {
     INSTANCE("fmi2GetRealOutputDerivatives");
     logf_(in, fmi2Error, "HipWear: fmi2GetRealOutputDerivatives: not provided (maxOutputDerivativeOrder = 0)");
     return fmi2Error;
 }
-HW_EXPORT fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
+HW_EXPORT2 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
                                                   const fmi2ValueReference z[], size_t nz, const fmi2Real du[],
                                                   fmi2Real dz[]) {
     INSTANCE("fmi2GetDirectionalDerivative");

@@ -15,9 +15,18 @@
     hw_instance *in = checked((fmi2Component)instance);              \
     if (!in) return fmi3Error;
 
-static long long node_count(const hw_instance *in) {
+/* the mesh's node count: of the model, the structural parameter set, or computed from mesh_resolution and
+ * cup_coverage, each checked against its declared range first (a value out of it is refused with a line,
+ * never turned into a count: 1e-9 rad would be 4e17 nodes); -1 where refused */
+static long long node_count(hw_instance *in, const char *fn) {
     if (in->acc_ok) return in->acc.setup.mesh.n;
     if (in->nodes_param >= 0) return in->nodes_param;
+    char err[HW_MSG];
+    if (check_range("mesh_resolution", in->r[VR_mesh_resolution], err) ||
+        check_range("cup_coverage", in->r[VR_cup_coverage], err)) {
+        logf_(in, fmi2Error, "HipWear: %s: nodes follows from mesh_resolution and cup_coverage: %s", fn, err);
+        return -1;
+    }
     return hw_mesh_size(in->r[VR_mesh_resolution], in->r[VR_cup_coverage]);
 }
 
@@ -86,6 +95,11 @@ HW_EXPORT fmi3Instance fmi3InstantiateCoSimulation(fmi3String name, fmi3String t
         log_early(log, env, msg);
         return NULL;
     }
+    if (event_mode) {   /* the modelDescription declares hasEventMode = false */
+        log_early(log, env, "HipWear: fmi3InstantiateCoSimulation: eventModeUsed = true is invalid: valid is false "
+                  "(HipWear declares no Event Mode, hasEventMode = false: it runs in Step Mode only)");
+        return NULL;
+    }
     hw_instance *in = new_instance(name, logging, NULL);
     if (!in) {
         log_early(log, env, "HipWear: fmi3InstantiateCoSimulation: out of memory");
@@ -98,21 +112,41 @@ HW_EXPORT fmi3Instance fmi3InstantiateCoSimulation(fmi3String name, fmi3String t
 
 HW_EXPORT void fmi3FreeInstance(fmi3Instance instance) { fmi2FreeInstance((fmi2Component)instance); }
 
+/* Configuration Mode (FMI 3.0, section 4.2.3): entered from Instantiated, left back to it; inside it only
+ * the structural parameter nodes may be set (it may be set in Instantiated too) */
 HW_EXPORT fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance) {
     INSTANCE3
-    if (in->life != INSTANTIATED) {
-        logf_(in, fmi2Error, "HipWear: fmi3EnterConfigurationMode is allowed only after instantiation");
+    if (in->life != INSTANTIATED || in->configuring) {
+        logf_(in, fmi2Error, "HipWear: fmi3EnterConfigurationMode is allowed only in the Instantiated state (it is %s)",
+              in->configuring ? "Configuration Mode" : LIFE[in->life]);
         return fmi3Error;
     }
-    return fmi3OK;   /* nodes may be set in the instantiated state as well */
+    in->configuring = 1;
+    return fmi3OK;
 }
 
 HW_EXPORT fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance) {
-    INSTANCE3 return in->life == INSTANTIATED ? fmi3OK : fmi3Error;
+    INSTANCE3
+    if (!in->configuring) {
+        logf_(in, fmi2Error, "HipWear: fmi3ExitConfigurationMode is allowed only in Configuration Mode (it is %s)",
+              LIFE[in->life]);
+        return fmi3Error;
+    }
+    in->configuring = 0;
+    return fmi3OK;
+}
+
+static int not_configuring(hw_instance *in, const char *fn) {
+    if (!in->configuring) return 0;
+    logf_(in, fmi2Error, "HipWear: %s is not allowed in Configuration Mode (only nodes may be set there): call "
+          "fmi3ExitConfigurationMode first", fn);
+    return -1;
 }
 
 HW_EXPORT fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean tol_defined, fmi3Float64 tol,
                                                  fmi3Float64 start, fmi3Boolean stop_defined, fmi3Float64 stop) {
+    INSTANCE3
+    if (not_configuring(in, "fmi3EnterInitializationMode")) return fmi3Error;
     fmi2Status st = fmi2SetupExperiment((fmi2Component)instance, tol_defined, tol, start, stop_defined, stop);
     if (st != fmi2OK) return (fmi3Status)st;
     return (fmi3Status)fmi2EnterInitializationMode((fmi2Component)instance);
@@ -128,7 +162,11 @@ HW_EXPORT fmi3Status fmi3EnterEventMode(fmi3Instance instance) {
 }
 
 HW_EXPORT fmi3Status fmi3EnterStepMode(fmi3Instance instance) {
-    INSTANCE3 return in->life == STEPPING ? fmi3OK : fmi3Error;
+    INSTANCE3
+    logf_(in, fmi2Error, "HipWear: fmi3EnterStepMode is allowed only in Event Mode, which HipWear does not have "
+          "(eventModeUsed = false): after fmi3ExitInitializationMode it is in Step Mode already (it is %s)",
+          LIFE[in->life]);
+    return fmi3Error;
 }
 
 HW_EXPORT fmi3Status fmi3Terminate(fmi3Instance instance) { return (fmi3Status)fmi2Terminate((fmi2Component)instance); }
@@ -152,8 +190,9 @@ static int is_array(fmi3ValueReference vr) { return vr >= HW3_VR_ARRAYS && vr < 
 HW_EXPORT fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                     fmi3Float64 values[], size_t n_values) {
     INSTANCE3
-    if (nvr && (!vr || !values)) return fmi3Error;
-    long long nodes = node_count(in);
+    if (check_arrays(in, vr, nvr, values, "fmi3GetFloat64")) return fmi3Error;
+    long long nodes = node_count(in, "fmi3GetFloat64");
+    if (nodes < 0) return fmi3Error;
     size_t need = 0;
     for (size_t k = 0; k < nvr; k++) {
         if (vr[k] == HW3_VR_TIME || is_array(vr[k])) {
@@ -185,7 +224,9 @@ HW_EXPORT fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueRefere
 HW_EXPORT fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                     const fmi3Float64 values[], size_t n_values) {
     INSTANCE3
-    if (nvr != n_values || (nvr && !values) || check_settable(in, vr, nvr, HW_REAL, "fmi3SetFloat64")) return fmi3Error;
+    if (not_configuring(in, "fmi3SetFloat64") || check_counts(in, nvr, n_values, "fmi3SetFloat64") ||
+        check_settable(in, vr, nvr, values, HW_REAL, "fmi3SetFloat64"))
+        return fmi3Error;
     for (size_t k = 0; k < nvr; k++) in->r[vr[k]] = values[k];
     return fmi3OK;
 }
@@ -193,7 +234,8 @@ HW_EXPORT fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueRefere
 HW_EXPORT fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                   fmi3Int32 values[], size_t n_values) {
     INSTANCE3
-    if (nvr != n_values || check_gettable(in, vr, nvr, values, HW_INTEGER, "fmi3GetInt32")) return fmi3Error;
+    if (check_counts(in, nvr, n_values, "fmi3GetInt32") || check_gettable(in, vr, nvr, values, HW_INTEGER, "fmi3GetInt32"))
+        return fmi3Error;
     for (size_t k = 0; k < nvr; k++) values[k] = in->b[vr[k]];
     return fmi3OK;
 }
@@ -201,7 +243,9 @@ HW_EXPORT fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReferenc
 HW_EXPORT fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                   const fmi3Int32 values[], size_t n_values) {
     INSTANCE3
-    if (nvr != n_values || check_settable(in, vr, nvr, HW_INTEGER, "fmi3SetInt32")) return fmi3Error;
+    if (not_configuring(in, "fmi3SetInt32") || check_counts(in, nvr, n_values, "fmi3SetInt32") ||
+        check_settable(in, vr, nvr, values, HW_INTEGER, "fmi3SetInt32"))
+        return fmi3Error;
     for (size_t k = 0; k < nvr; k++) in->b[vr[k]] = values[k];
     return fmi3OK;
 }
@@ -209,7 +253,9 @@ HW_EXPORT fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReferenc
 HW_EXPORT fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                     fmi3Boolean values[], size_t n_values) {
     INSTANCE3
-    if (nvr != n_values || check_gettable(in, vr, nvr, values, HW_BOOLEAN, "fmi3GetBoolean")) return fmi3Error;
+    if (check_counts(in, nvr, n_values, "fmi3GetBoolean") ||
+        check_gettable(in, vr, nvr, values, HW_BOOLEAN, "fmi3GetBoolean"))
+        return fmi3Error;
     for (size_t k = 0; k < nvr; k++) values[k] = in->b[vr[k]] != 0;
     return fmi3OK;
 }
@@ -217,7 +263,8 @@ HW_EXPORT fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueRefere
 HW_EXPORT fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                     const fmi3Boolean values[], size_t n_values) {
     INSTANCE3
-    if (nvr != n_values || (nvr && !values) || check_settable(in, vr, nvr, HW_BOOLEAN, "fmi3SetBoolean"))
+    if (not_configuring(in, "fmi3SetBoolean") || check_counts(in, nvr, n_values, "fmi3SetBoolean") ||
+        check_settable(in, vr, nvr, values, HW_BOOLEAN, "fmi3SetBoolean"))
         return fmi3Error;
     for (size_t k = 0; k < nvr; k++) in->b[vr[k]] = values[k] ? 1 : 0;
     return fmi3OK;
@@ -226,28 +273,34 @@ HW_EXPORT fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueRefere
 HW_EXPORT fmi3Status fmi3GetString(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                    fmi3String values[], size_t n_values) {
     INSTANCE3
-    if (nvr != n_values || check_gettable(in, vr, nvr, values, HW_STRING, "fmi3GetString")) return fmi3Error;
+    if (check_counts(in, nvr, n_values, "fmi3GetString") ||
+        check_gettable(in, vr, nvr, values, HW_STRING, "fmi3GetString"))
+        return fmi3Error;
     for (size_t k = 0; k < nvr; k++) values[k] = in->s[vr[k]];
     return fmi3OK;
 }
 
 HW_EXPORT fmi3Status fmi3SetString(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                    const fmi3String values[], size_t n_values) {
-    if (nvr != n_values) return fmi3Error;
+    INSTANCE3
+    if (not_configuring(in, "fmi3SetString") || check_counts(in, nvr, n_values, "fmi3SetString")) return fmi3Error;
     return (fmi3Status)fmi2SetString((fmi2Component)instance, vr, nvr, values);
 }
 
 HW_EXPORT fmi3Status fmi3GetUInt64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                    fmi3UInt64 values[], size_t n_values) {
     INSTANCE3
-    if (nvr != n_values || (nvr && (!vr || !values))) return fmi3Error;
+    if (check_counts(in, nvr, n_values, "fmi3GetUInt64") || check_arrays(in, vr, nvr, values, "fmi3GetUInt64"))
+        return fmi3Error;
     for (size_t k = 0; k < nvr; k++) {
         if (vr[k] != HW3_VR_NODES) {
             logf_(in, fmi2Error, "HipWear: fmi3GetUInt64: valueReference %u is not a UInt64 variable (nodes is %d)",
                   vr[k], HW3_VR_NODES);
             return fmi3Error;
         }
-        values[k] = (fmi3UInt64)node_count(in);
+        long long nodes = node_count(in, "fmi3GetUInt64");
+        if (nodes < 0) return fmi3Error;
+        values[k] = (fmi3UInt64)nodes;
     }
     return fmi3OK;
 }
@@ -255,7 +308,8 @@ HW_EXPORT fmi3Status fmi3GetUInt64(fmi3Instance instance, const fmi3ValueReferen
 HW_EXPORT fmi3Status fmi3SetUInt64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                    const fmi3UInt64 values[], size_t n_values) {
     INSTANCE3
-    if (nvr != n_values || (nvr && (!vr || !values))) return fmi3Error;
+    if (check_counts(in, nvr, n_values, "fmi3SetUInt64") || check_arrays(in, vr, nvr, values, "fmi3SetUInt64"))
+        return fmi3Error;
     for (size_t k = 0; k < nvr; k++) {
         if (vr[k] != HW3_VR_NODES) {
             logf_(in, fmi2Error, "HipWear: fmi3SetUInt64: valueReference %u is not a UInt64 variable (nodes is %d)",

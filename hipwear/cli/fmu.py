@@ -3,7 +3,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 from ..errors import ParameterError
-from .common import _check_outputs, _setup
+from .common import NOTES, _check_outputs, _setup
 
 
 def _check_fmu(path: Path) -> None:
@@ -79,14 +79,20 @@ def cmd_build_fmu(args) -> int:
                                  "runtime reads activity = 'path.csv' at run time)")
     try:
         default = f"dist/{args.kind}.fmu" if args.fmi == 2 else f"dist/{args.kind}-fmi3.fmu"
+        report: list[str] = []
         path = build_fmu(args.output or default, kind=args.kind, runtime=args.runtime,
-                         calibrations=tuple(args.calibration), activities=tuple(args.embed_activity), fmi=args.fmi)
+                         calibrations=tuple(args.calibration), activities=tuple(args.embed_activity), fmi=args.fmi,
+                         report=report)
     except NotNative as exc:
         raise ParameterError("--runtime", args.runtime, f"'python' here: {exc}") from None
     except ValueError as exc:
         raise ParameterError("--fmi" if args.fmi == 3 else "--calibration",
                              str(args.fmi) if args.fmi == 3 else ", ".join(args.calibration), str(exc)) from None
-    print(f"wrote {path}")
+    built = [r for r in report if not r.startswith("not built")]
+    print(f"wrote {path}: binaries for {', '.join(built)}; C sources for any other platform")
+    for line in report:
+        if line.startswith("not built"):
+            NOTES.warn(line)
     return 0
 
 

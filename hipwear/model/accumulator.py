@@ -156,7 +156,7 @@ class WearAccumulator:
         period, n = setup.params.cycle_period, setup.mesh.size
         if step_node_steps(n, dt, period, setup.field) > MAX_STEP_NODE_STEPS:
             longest = longest_step(n, period, setup.field)
-            raise ParameterError("step_size", dt, f"(0, {longest:g}] s on this mesh (a step may cost at most "
+            raise ParameterError("step_size", dt, f"(0, {longest:.10g}) s on this mesh (a step may cost at most "
                                  f"{MAX_STEP_NODE_STEPS:g} node-steps: {n} nodes times the cycles it spans; book "
                                  "real cycles with cycles_per_period)", "s")
         f = norm3(lv)

@@ -67,7 +67,8 @@ def step_node_steps(nodes: int, dt: float, period: float, field: bool) -> float:
 
 
 def longest_step(nodes: int, period: float, field: bool) -> float:
-    """The longest step [s] within MAX_STEP_NODE_STEPS on a mesh of `nodes` (0 if none is)."""
+    """The bound [s] of the steps within MAX_STEP_NODE_STEPS on a mesh of `nodes`: every step shorter
+    than it is allowed, it itself is not (it spans one more cycle end); 0 if none is."""
     passes = math.floor(MAX_STEP_NODE_STEPS / nodes) - (FIELD_SOLVE_ITERATIONS + 1 if field else 0)
     return max(0.0, (passes - 1.0) * period)
 
