@@ -338,6 +338,9 @@ class HipWear(Fmi2Slave):
         self._initialized, self._error = bool(initialized), error
         self._outputs = dict(outs)
         self._prev_cycle_index, self._said_index_ignored = prev_index, said_ignored
+        if self._acc is not None:   # the outputs follow from the restored model, never from the state's copy
+            self._outputs["cycles_completed"] = -1
+            self._refresh(self._acc.current)
 
     def _check_same_parameters(self, saved: dict) -> None:
         """Raise StateMismatchError naming the first parameter (result_file aside) that differs."""

@@ -267,3 +267,26 @@ def test_a_state_saved_mid_cycle_restores_the_cycle_marks(iso, fmu_path, python_
         d.t = t_saved
         assert run(half) == first and first[0] == 3
         d.close()
+
+
+def test_a_python_runtime_state_carries_a_checksum_over_all_it_holds():
+    """#32, item 5: the state codec's header holds a SHA-256 over the tree and every array; a state whose
+    array or tree was changed (its header kept) is refused with a line, before anything is rebuilt."""
+    import io
+    from hipwear.errors import StateFormatError
+    from hipwear.io.state_codec import decode, encode
+    blob = encode({"x": np.arange(4.0), "n": 3}, {"model": "t"})
+    header, tree = decode(blob)
+    assert tree["n"] == 3 and np.array_equal(tree["x"], np.arange(4.0)) and len(header["digest"]) == 64
+    with np.load(io.BytesIO(blob), allow_pickle=False) as z:
+        members = {k: z[k] for k in z.files}
+    for change in ("array", "tree"):
+        forged = dict(members)
+        if change == "array":
+            forged["a0"] = members["a0"] + 1.0
+        else:
+            forged["tree"] = np.frombuffer(members["tree"].tobytes().replace(b"3", b"4"), dtype=np.uint8)
+        buf = io.BytesIO()
+        np.savez(buf, **forged)
+        with pytest.raises(StateFormatError, match="checksum does not match"):
+            decode(buf.getvalue())

@@ -59,7 +59,27 @@ def saved(native, tmp_path_factory):
     return path.read_bytes(), result
 
 
+def fnv64(data: bytes) -> int:
+    """FNV-1a over bytes: the checksum a native state ends with (fmu_src/native/fmi2_states.c)."""
+    h = 0xcbf29ce484222325
+    for x in data:
+        h = ((h ^ x) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
+    return h
+
+
+def resealed(body: bytes) -> bytes:
+    """A state body with a checksum that matches it: what a forger who recomputes it would send, so that
+    the checks behind the checksum are tried too."""
+    return bytes(body) + struct.pack("<Q", fnv64(body))
+
+
 def tampered(data: bytes, rng: random.Random) -> bytes:
+    if rng.random() < 0.5:   # half of them resealed: the checks behind the checksum must hold on their own
+        return resealed(_tampered(data[:-8], rng))
+    return _tampered(data, rng)
+
+
+def _tampered(data: bytes, rng: random.Random) -> bytes:
     kind = rng.randrange(7)
     b = bytearray(data)
     if kind == 0:
@@ -121,10 +141,32 @@ def test_an_untouched_state_restores_into_a_new_instance_but_keeps_its_own_resul
 
 
 def test_a_state_that_claims_gigabytes_is_refused_before_anything_is_allocated(native, saved, tmp_path):
-    b = bytearray(saved[0])
+    b = bytearray(saved[0][:-8])
     b[48:56] = struct.pack("<q", 2_000_000_000)   # nodes
     p = tmp_path / "big.bin"
-    p.write_bytes(bytes(b[:4096]))
+    p.write_bytes(resealed(bytes(b[:4096])))
     statuses, logs, _ = host(native, START + f"deserialize {p}\nterm\nfree\n")
     assert statuses[3] == str(ERROR)
-    assert any("not of this FMU" in ln or "holds" in ln for ln in logs), logs
+    assert any("its node count is not a value this FMU writes" in ln or "holds" in ln for ln in logs), logs
+
+
+def test_a_flipped_byte_is_refused_by_the_checksum_and_outputs_follow_the_model(native, saved, tmp_path):
+    """A state is checked whole before use (#32, item 5): one flipped bit anywhere is refused with a line
+    naming the checksum; and a resealed state whose saved output was set to 42 m restores with the output
+    the restored model gives, never the number in the state."""
+    exe, so, guid, vr = native
+    blob = saved[0]
+    flipped = bytearray(blob)
+    flipped[len(blob) // 2] ^= 0x10
+    (tmp_path / "f.bin").write_bytes(bytes(flipped))
+    statuses, logs, _ = host(native, START + f"deserialize {tmp_path / 'f.bin'}\nterm\nfree\n")
+    assert statuses[3] == str(ERROR) and any("checksum does not match" in ln for ln in logs), logs
+    body = bytearray(blob[:-8])
+    k = 8 + 16 + 16 + 8 * 9 + 8 * vr["wear_volume"]     # the header (tag, model, version, nine numbers), then r[]
+    assert struct.unpack("<d", body[k:k + 8])[0] > 0
+    body[k:k + 8] = struct.pack("<d", 42.0)
+    (tmp_path / "o.bin").write_bytes(resealed(bytes(body)))
+    script = (START + f"deserialize {tmp_path / 'o.bin'}\nsetstate 0\ngetr @wear_volume\nterm\nfree\n")
+    statuses, logs, values = host(native, script)
+    assert str(ERROR) not in statuses, logs
+    assert 0 < float(values[0]) < 1e-6     # the model's V [m^3], not 42

@@ -29,6 +29,17 @@ static void put_header(hw_buf *b, const hw_instance *in) {
     hw_buf_put_i64(b, in->prev_cycle_index);
 }
 
+/* FNV-1a, 64 bits, over a state's bytes: the checksum every state ends with, so that a changed or cut byte
+ * is refused before any value is read (a state is data from outside once serialized) */
+static unsigned long long checksum(const unsigned char *data, size_t n) {
+    unsigned long long h = 0xcbf29ce484222325ull;
+    for (size_t i = 0; i < n; i++) {
+        h ^= data[i];
+        h *= 0x100000001b3ull;
+    }
+    return h;
+}
+
 static void snapshot(const hw_instance *in, hw_buf *b) {
     put_header(b, in);
     hw_buf_put(b, in->r, sizeof in->r);
@@ -39,6 +50,7 @@ static void snapshot(const hw_instance *in, hw_buf *b) {
         if (len > 0) hw_buf_put(b, in->s[k], (size_t)len);
     }
     if (in->acc_ok) hw_accumulator_save(&in->acc, b);
+    if (!b->failed) hw_buf_put_i64(b, (long long)checksum(b->data, b->size));
 }
 
 typedef struct {
@@ -54,8 +66,34 @@ static void free_parsed(parsed_state *p) {
     for (int k = 0; k < HW_N_VARIABLES; k++) free(p->s[k]);
 }
 
-/* a state checked whole: its header, its size, every value; nothing of it is used before */
+static int parse_body(hw_buf *b, parsed_state *p, char *err);
+
+/* a state checked whole: its checksum, its header, its size, every value; nothing of it is used before */
 static int parse_state(hw_buf *b, parsed_state *p, char *err) {
+    memset(p, 0, sizeof *p);
+    if (b->size < 8 + 8) {
+        snprintf(err, HW_MSG, "the data is not a HipWear native FMU state (%zu bytes)", b->size);
+        return -1;
+    }
+    unsigned long long sum;
+    memcpy(&sum, b->data + b->size - 8, 8);
+    if (memcmp(b->data, STATE_TAG, 8) != 0) {
+        snprintf(err, HW_MSG, "the data is not a HipWear native FMU state (pickled or foreign states are refused)");
+        return -1;
+    }
+    if (sum != checksum(b->data, b->size - 8)) {
+        snprintf(err, HW_MSG, "the state's checksum does not match its content: a byte of it was changed, or it was "
+                 "cut or extended (%zu bytes)", b->size);
+        return -1;
+    }
+    hw_buf body = *b;
+    body.size -= 8;
+    int r = parse_body(&body, p, err);
+    b->pos = body.pos;
+    return r;
+}
+
+static int parse_body(hw_buf *b, parsed_state *p, char *err) {
     memset(p, 0, sizeof *p);
     b->pos = 0;
     char tag[8], model[17] = {0}, version[17] = {0};
@@ -83,10 +121,16 @@ static int parse_state(hw_buf *b, parsed_state *p, char *err) {
         return -1;
     }
     long long max_nodes = hw_mesh_size(HW_MIN_MESH_RESOLUTION, HW_MAX_COVERAGE);
-    if (p->nodes < 0 || p->nodes > max_nodes || p->life < INSTANTIATED || p->life > TERMINATED ||
-        (p->has_time != 0 && p->has_time != 1) || !isfinite(p->time) || !isfinite(p->start_time) ||
-        p->said < 0 || p->said > 3 || p->prev_index < INT32_MIN || p->prev_index > INT32_MAX) {
-        snprintf(err, HW_MSG, "the state's header is not of this FMU (nodes %lld, life %lld)", p->nodes, p->life);
+    const char *bad = p->nodes < 0 || p->nodes > max_nodes ? "its node count"
+                      : p->life < INSTANTIATED || p->life > TERMINATED ? "its life-cycle state"
+                      : (p->has_time != 0 && p->has_time != 1) ? "its time flag"
+                      : !isfinite(p->time) ? "its time (not a finite number)"
+                      : !isfinite(p->start_time) ? "its start time (not a finite number)"
+                      : p->said < 0 || p->said > 3 ? "its flags"
+                      : p->prev_index < INT32_MIN || p->prev_index > INT32_MAX ? "its cycle_index" : NULL;
+    if (bad) {
+        snprintf(err, HW_MSG, "the state is refused: %s is not a value this FMU writes (nodes %lld, life %lld, time %g)",
+                 bad, p->nodes, p->life, p->time);
         return -1;
     }
     if (hw_buf_get(b, p->r, sizeof p->r)) {
@@ -251,6 +295,10 @@ static int restore(hw_instance *in, hw_buf *blob, char *err) {
     in->prev_cycle_index = (int)p.prev_index;
     in->out_cycles = p.out_cycles;
     in->init_error[0] = 0;
+    if (p.nodes > 0) {   /* the outputs follow from the restored model, never from the state's copy of them */
+        in->out_cycles = -1;
+        refresh(in, &in->acc.run.current);
+    }
     return 0;
 }
 

@@ -1,18 +1,27 @@
 /* The maps CSV of the FMU's result_file (hipwear.io.output's format, written whole or not at all),
  * the check that an output is a regular file or a new name, and numbers and names written as
  * Python's repr writes them (so that every message reads as the Python runtime's). */
+#if !defined(_WIN32) && !defined(_POSIX_C_SOURCE)
+#define _POSIX_C_SOURCE 200809L   /* open, fdopen, clock_gettime */
+#endif
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <fcntl.h>
+#include <time.h>
 #ifdef _WIN32
+#include <io.h>
 #include <process.h>
 #include <windows.h>
 #define getpid _getpid
 #else
 #include <unistd.h>
+#endif
+#ifndef O_NOFOLLOW
+#define O_NOFOLLOW 0
 #endif
 
 #include "hw_model.h"
@@ -177,6 +186,39 @@ static const char *reference_text(const char *key) {
     return "";
 }
 
+/* hipwear.io.files.atomic_write in C: a new file beside `path` under a name no one can predict, created
+ * exclusively (O_EXCL: an existing name, a planted link included, is never opened, never followed), so that
+ * nothing but the output is ever written; renamed over `path` (a link there is replaced, not followed) */
+static FILE *create_beside(const char *path, char *tmp, size_t size) {
+    static unsigned long long counter = 0;
+    for (int attempt = 0; attempt < 64; attempt++) {
+#ifdef _WIN32
+        LARGE_INTEGER q;
+        QueryPerformanceCounter(&q);
+        unsigned long long clock = (unsigned long long)q.QuadPart;
+#else
+        struct timespec ts;
+        clock_gettime(CLOCK_REALTIME, &ts);
+        unsigned long long clock = ((unsigned long long)ts.tv_nsec << 20) ^ (unsigned long long)ts.tv_sec;
+#endif
+        unsigned long long x = clock ^ ((unsigned long long)getpid() << 40) ^ (++counter * 0x9E3779B97F4A7C15ull) ^
+                               (unsigned long long)(size_t)&counter;
+        x ^= x >> 33;
+        x *= 0xff51afd7ed558ccdull;
+        x ^= x >> 33;
+        snprintf(tmp, size, "%s.%016llx.part", path, x);
+#ifdef _WIN32
+        int fd = _open(tmp, _O_WRONLY | _O_CREAT | _O_EXCL | _O_BINARY, _S_IREAD | _S_IWRITE);
+        if (fd >= 0) return _fdopen(fd, "wb");
+#else
+        int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW, 0666);
+        if (fd >= 0) return fdopen(fd, "wb");
+#endif
+        if (errno != EEXIST) return NULL;
+    }
+    return NULL;
+}
+
 /* HipWear.write_result: accumulated wear per law; CS, mean pressure and sliding distance of the
  * last cycle; to a temporary name beside the target, renamed when complete */
 int hw_write_maps(const hw_accumulator *a, const char *path, char *err) {
@@ -184,8 +226,7 @@ int hw_write_maps(const hw_accumulator *a, const char *path, char *err) {
     const hw_run_state *run = &a->run;
     const hw_mesh *m = &s->mesh;
     char tmp[4200], r[48];
-    snprintf(tmp, sizeof tmp, "%s.part-%d", path, (int)getpid());
-    FILE *fh = fopen(tmp, "wb");
+    FILE *fh = create_beside(path, tmp, sizeof tmp);
     if (!fh) {
         snprintf(err, HW_MSG, "result_file = '%s' could not be written: %s", path, strerror(errno));
         return -1;

@@ -28,7 +28,7 @@ import warnings
 
 from ..io.data import DEFAULT_MIX
 from ..errors import HipwearError, HipwearWarning
-from .common import NOTES, _count, _positive
+from .common import NOTES, _count, _one_line, _positive
 from .run import cmd_run
 from .studies import (cmd_compare_activities, cmd_compare_cs, cmd_compare_kc, cmd_compare_laws, cmd_daily_life,
                       cmd_sensitivity)
@@ -161,8 +161,8 @@ def parser() -> argparse.ArgumentParser:
     o.add_argument("--side", required=True, choices=["left", "right"])
     o.add_argument("--cycle", nargs=2, type=float, metavar=("T0", "T1"), help="heel strikes [s] (default: detected)")
     o.add_argument("--samples", type=_count, default=100, help="samples per cycle (default 100)")
-    o.add_argument("--name", help="activity name")
-    o.add_argument("--license", help="terms of the source data, written into the file")
+    o.add_argument("--name", type=_one_line, help="activity name")
+    o.add_argument("--license", type=_one_line, help="terms of the source data, written into the file")
     o.add_argument("--reader", choices=["builtin", "opensim"], default="builtin",
                    help="read the files directly (default) or through the opensim package's API")
     o.add_argument("--output", required=True, help="activity CSV to write")
@@ -183,8 +183,8 @@ def parser() -> argparse.ArgumentParser:
     il.add_argument("--cycle", nargs=2, type=float, metavar=("T0", "T1"),
                     help="the cycle [s] on the files' time (default: detected from a .mot's knee angle)")
     il.add_argument("--samples", type=_count, default=100, help="samples per cycle (default 100)")
-    il.add_argument("--name", help="activity name")
-    il.add_argument("--license", help="terms of the source data, written into the file")
+    il.add_argument("--name", type=_one_line, help="activity name")
+    il.add_argument("--license", type=_one_line, help="terms of the source data, written into the file")
     il.add_argument("--output", required=True, help="activity CSV to write")
     il.set_defaults(func=cmd_import_loads)
     m = _command(sub, "make-activity", "invivo-walk-surrogate at another body weight or peak ratio, as an activity CSV")
@@ -268,7 +268,7 @@ def parser() -> argparse.ArgumentParser:
     ot.add_argument("--side", choices=["left", "right"], help="the hip (default right, or the pipeline's)")
     ot.add_argument("--from", dest="t0", type=float, help="start of the window [s]")
     ot.add_argument("--to", dest="t1", type=float, help="end of the window [s]")
-    ot.add_argument("--name", help="trial name")
+    ot.add_argument("--name", type=_one_line, help="trial name")
     ot.add_argument("--output", required=True, help="trial CSV to write")
     ot.set_defaults(func=cmd_opensim_trial)
     return p

@@ -33,6 +33,16 @@ def _positive(text: str) -> float:
     return value
 
 
+def _one_line(text: str) -> str:
+    """argparse type: a header field (a name, a licence): one line of printable text, at most 500
+    characters. A newline would start a header line of its own (a forged period_s or side)."""
+    from ..io.tables import header_field_problem
+    problem = header_field_problem(text)
+    if problem:
+        raise argparse.ArgumentTypeError(f"{text!r} is invalid: valid is one line of printable text ({problem})")
+    return text
+
+
 #: the options that name files a command reads (an output may never be one of them)
 INPUT_OPTIONS = ("activity", "config", "mix", "reaction", "coordinates", "calibration", "embed_activity", "force",
                  "kinematics", "trial", "model", "motion", "external_loads", "actuators", "forces")

@@ -19,9 +19,23 @@ from .variables import INPUT_NAMES, OUTPUT_NAMES
 from ..model.parameters import Parameters
 
 
+#: the most rows an input signal may have (fmpy's input, `hipwear fmu-input`'s file): about 300 MB of
+#: CSV, far past any co-simulation worth playing row by row (book real cycles with cycles_per_period)
+MAX_SIGNAL_ROWS = 2_000_000
+
+
 def input_signal(activity: Activity, cycles: int, steps_per_cycle: int | None = None) -> np.ndarray:
     """fmpy input: structured array with 'time' and the six inputs over `cycles` periods, with a
-    closing sample at the end so interpolation is defined up to the stop time."""
+    closing sample at the end so interpolation is defined up to the stop time. Bounded before any work:
+    at most MAX_SIGNAL_ROWS rows."""
+    from ..errors import ParameterError
+    n_steps = activity.size if steps_per_cycle is None else steps_per_cycle
+    if isinstance(cycles, bool) or not isinstance(cycles, (int, np.integer)) or cycles < 1:
+        raise ParameterError("cycles", cycles, "an integer >= 1")
+    if cycles * n_steps + 1 > MAX_SIGNAL_ROWS:
+        raise ParameterError("cycles", cycles, f"at most {(MAX_SIGNAL_ROWS - 1) // n_steps} cycles of {n_steps} steps "
+                             f"(at most {MAX_SIGNAL_ROWS:g} rows); book real cycles with cycles_per_period instead of "
+                             "playing them")
     t, load, omega = activity.samples(steps_per_cycle)
     t = t - t[0]
     n = len(t)

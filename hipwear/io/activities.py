@@ -75,7 +75,9 @@ def read_gait_table(path: str | Path, what: str) -> tuple:
 
 
 def save_activity(activity: Activity, path: str | Path, comments: tuple[str, ...] = ()) -> Path:
-    """Write an activity CSV (without closing sample, with period_s, source and side)."""
+    """Write an activity CSV (without closing sample, with period_s, source and side), whole or not at
+    all, after the checks a run makes (Activity.check_runnable): nothing is written that `run` refuses."""
+    activity.check_runnable()
     meta = {"name": activity.name, "source": activity.source, "side": activity.side,
             "period_s": repr(float(activity.period))}
     if activity.references:

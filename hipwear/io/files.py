@@ -26,6 +26,8 @@ from ..errors import ParameterError
 #: the largest text input hipwear reads (TOML, CSV) [bytes]: far above any real file, so that a
 #: wrong path (a disk image, a core dump) is refused instead of read into memory
 MAX_INPUT_BYTES = 512 * 1024 * 1024
+#: open() follows no link at the final name where the platform can say so (POSIX O_NOFOLLOW)
+NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
 
 
 def input_file(path: str | Path, name: str) -> Path:
@@ -108,8 +110,8 @@ def atomic_write(path: str | Path) -> Iterator[Path]:
     p.parent.mkdir(parents=True, exist_ok=True)
     while True:
         t = p.with_name(f".{p.stem}.{secrets.token_hex(4)}.part{p.suffix}")
-        try:  # created like any new file (0666 less the umask), and never someone else's
-            os.close(os.open(t, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+        try:  # created like any new file (0666 less the umask), never someone else's, never through a link
+            os.close(os.open(t, os.O_WRONLY | os.O_CREAT | os.O_EXCL | NOFOLLOW, 0o666))
             break
         except FileExistsError:
             continue
@@ -119,6 +121,28 @@ def atomic_write(path: str | Path) -> Iterator[Path]:
     finally:
         if t.exists():
             t.unlink()
+
+
+def open_own(path: str | Path, name: str, append: bool = True):
+    """An output a run adds to in place (a sweep's results.csv), opened for appending (or for reading and
+    writing) only if it is a regular file of its own or new: a link at it is refused, never written
+    through; the open itself follows no link (O_NOFOLLOW)."""
+    p = Path(path)
+    try:
+        st = os.lstat(p)
+    except FileNotFoundError:
+        st = None
+    if st is not None and stat.S_ISLNK(st.st_mode):
+        raise ParameterError(name, str(p), "a file of its own (it is a link: hipwear adds to its own files only, "
+                             "never through a link; remove the link or give another output)")
+    if st is not None and not stat.S_ISREG(st.st_mode):
+        raise ParameterError(name, str(p), "a regular file (not a folder, device, pipe or socket)")
+    flags = (os.O_WRONLY | os.O_APPEND | os.O_CREAT) if append else os.O_RDWR
+    try:
+        fd = os.open(p, flags | NOFOLLOW, 0o666)
+    except OSError as exc:
+        raise ParameterError(name, str(p), f"a file this user can write ({exc.strerror})") from None
+    return os.fdopen(fd, "a" if append else "r+", newline="", encoding="utf-8")
 
 
 def distinct_outputs(outputs: dict[str, str], inputs: dict[str, str]) -> None:

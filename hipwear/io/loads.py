@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 from ..errors import ActivityError
 from ..model.activity import Activity
 from ..model.kinematics import angular_velocity_from_angles, rotation_from_angles
-from .opensim import (HIP_AXES, OPENSIM_TO_HIPWEAR, detect_cycle, hip_angles, read_storage,
+from .opensim import (HIP_AXES, OPENSIM_TO_HIPWEAR, check_angle_units, detect_cycle, hip_angles, read_storage,
                       resample_cycle)
 from .tables import read_table
 
@@ -138,7 +138,9 @@ def _kinematics(path: Path, side: str, cycle: tuple[float, float] | None,
         raise ActivityError(f"{path}: angle columns {', '.join(ANGLE_COLUMNS)} in {found}:"
                             f" valid is one of {', '.join(ANGLE_UNITS)} for all three")
     unit = units.pop()
-    q = np.column_stack([t.column(c, unit, path) for c in ANGLE_COLUMNS]) * ANGLE_UNITS[unit]
+    raw = np.column_stack([t.column(c, unit, path) for c in ANGLE_COLUMNS])
+    check_angle_units(raw, unit == "deg", str(path), list(ANGLE_COLUMNS))
+    q = raw * ANGLE_UNITS[unit]
     time = t.column("time", "s", path)
     if cycle is None:
         raise ActivityError(f"{path}: a kinematics table has no events to detect a cycle: give the cycle (T0, T1)")

@@ -110,6 +110,23 @@ def read_storage_opensim(path: str | Path) -> Storage:
     return Storage(Path(path), header, ["time", *labels], data)
 
 
+def check_angle_units(angles: NDArray, in_degrees: bool, where: str, names: list[str]) -> None:
+    """The unit a file states for its hip angles, against what the numbers can be: no hip turns past a
+    full turn, so radians beyond 2 pi are degrees; and a hip that moves (a flexion range of 0.1 or
+    more) by no more than pi in every angle read as degrees moves less than 3.2 deg, which is radians
+    read as degrees (a walking hip flexes by about 40 deg). Either is refused naming both readings."""
+    big = float(np.max(np.abs(angles)))
+    span = float(np.ptp(angles[:, 0]))
+    if not in_degrees and big > 2 * np.pi:
+        raise ActivityError(f"{where}: inDegrees = no, but {names[0]} and the other hip angles reach {big:.4g}: as "
+                            f"radians that is {np.degrees(big):.0f} deg, past a full turn; as degrees {big:.4g} deg. "
+                            "Set inDegrees=yes in the header if they are degrees")
+    if in_degrees and big <= np.pi and span >= 0.1:
+        raise ActivityError(f"{where}: inDegrees = yes, but the hip angles stay within {big:.3g}: as degrees the hip "
+                            f"moves {span:.3g} deg in flexion, which no walking or stepping hip does; as radians "
+                            f"{np.degrees(span):.0f} deg. Set inDegrees=no in the header if they are radians")
+
+
 def detect_heel_strikes(coordinates: Storage, side: str) -> NDArray[np.float64]:
     """Approximate heel strikes from the knee angle: a full extension (a maximum of
     `knee_angle_<s>`) reached by a fast terminal-swing extension, more than 8 deg in the 80 ms
@@ -159,6 +176,7 @@ def hip_angles(coordinates: Storage, side: str, cycle: tuple[float, float], samp
         raise ActivityError(f"{coordinates.path}: no column {missing[0]!r}: hipwear needs the hip coordinates "
                             f"hip_flexion_{s}, hip_adduction_{s} and hip_rotation_{s}")
     angles = np.column_stack([coordinates.column(c) for c in acols])
+    check_angle_units(angles, coordinates.in_degrees, f"{coordinates.path}", acols)
     if coordinates.in_degrees:
         angles = np.radians(angles)
     return resample_cycle(coordinates.time, angles, float(cycle[0]), float(cycle[1]), samples)

@@ -11,6 +11,7 @@ Anything else (a pickle, a truncated or foreign file, an unknown class) raises S
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import io
 import json
 import math
@@ -22,7 +23,7 @@ import numpy as np
 from ..errors import StateFormatError
 
 FORMAT = "hipwear-state"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2   # 2: the header carries the checksum (digest)
 
 
 def _pack(value: Any, arrays: list[np.ndarray]) -> Any:
@@ -89,15 +90,27 @@ def _unpack(node: Any, arrays: Mapping[str, np.ndarray], classes: Mapping[str, t
     raise StateFormatError(f"unexpected element {node!r:.80} in the state")
 
 
+def _digest(tree: bytes, arrays: Mapping[str, np.ndarray]) -> str:
+    """SHA-256 over the tree and every array (name, dtype, shape, bytes): the checksum a state carries in
+    its header, so that a changed, cut or added byte is refused before anything is rebuilt from it."""
+    h = hashlib.sha256(tree)
+    for name in sorted(arrays, key=lambda k: int(k[1:]) if k[1:].isdigit() else -1):
+        a = np.ascontiguousarray(arrays[name])
+        h.update(f"|{name}|{a.dtype.str}|{a.shape}|".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
 def encode(tree: Any, header: Mapping[str, Any]) -> bytes:
     """The state `tree` with its `header` (JSON-able plain values) as bytes."""
     arrays: list[np.ndarray] = []
     packed = _pack(tree, arrays)
-    head = {"format": FORMAT, "format_version": FORMAT_VERSION, **header}
     buf = io.BytesIO()
     members: dict[str, Any] = {f"a{k}": a for k, a in enumerate(arrays)}
+    tree_bytes = json.dumps(packed, allow_nan=False).encode()
+    head = {"format": FORMAT, "format_version": FORMAT_VERSION, **header, "digest": _digest(tree_bytes, members)}
     members["header"] = np.frombuffer(json.dumps(head).encode(), dtype=np.uint8)
-    members["tree"] = np.frombuffer(json.dumps(packed, allow_nan=False).encode(), dtype=np.uint8)
+    members["tree"] = np.frombuffer(tree_bytes, dtype=np.uint8)
     np.savez(buf, **members)
     return buf.getvalue()
 
@@ -114,7 +127,8 @@ def decode(data: bytes, classes: Mapping[str, type] = {}) -> tuple[dict, Any]:
         raise StateFormatError(f"not a readable hipwear state: {exc}") from None
     try:
         header = json.loads(members.pop("header").tobytes().decode())
-        tree = json.loads(members.pop("tree").tobytes().decode())
+        tree_bytes = members.pop("tree").tobytes()
+        tree = json.loads(tree_bytes.decode())
     except (KeyError, ValueError, UnicodeDecodeError) as exc:
         raise StateFormatError(f"not a hipwear state (no readable header or tree: {exc})") from None
     if not isinstance(header, dict) or header.get("format") != FORMAT:
@@ -123,4 +137,7 @@ def decode(data: bytes, classes: Mapping[str, type] = {}) -> tuple[dict, Any]:
     if header.get("format_version") != FORMAT_VERSION:
         raise StateFormatError(f"state format version {header.get('format_version')!r} is not "
                                f"{FORMAT_VERSION}, the one this hipwear reads")
+    if header.get("digest") != _digest(tree_bytes, members):
+        raise StateFormatError("the state's checksum does not match its content: a byte of it was changed, or a "
+                               "part was cut or added")
     return header, _unpack(tree, members, classes)

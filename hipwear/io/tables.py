@@ -108,6 +108,21 @@ def read_table(path: str | Path, error: type[Exception] = TableError, allow_nan:
     return table
 
 
+#: the longest header field written (a licence, a source, a name) [characters]
+MAX_FIELD = 20000
+
+
+def header_field_problem(text: str, limit: int = 500) -> str:
+    """What makes `text` unfit for one header line ('' if nothing): a line break or another control
+    character (it would start a header line of its own), or more than `limit` characters."""
+    for k, ch in enumerate(text):
+        if ch in "\r\n" or (ord(ch) < 32 and ch != "\t") or ord(ch) == 127:
+            return f"character {k} is {'a line break' if ch in chr(10) + chr(13) else 'a control character'} {ch!r}"
+    if len(text) > limit:
+        return f"{len(text)} characters, at most {limit}"
+    return ""
+
+
 def write_table(path: str | Path, columns: Mapping[str, tuple[str, Iterable[float]]],
                 meta: Mapping[str, object] | None = None, comments: Iterable[str] = (),
                 fmt: str = "{:.17g}", units_in_header: bool = True) -> Path:
@@ -118,6 +133,10 @@ def write_table(path: str | Path, columns: Mapping[str, tuple[str, Iterable[floa
     n = {a.size for _, a in arrays.values()}
     if len(n) != 1:
         raise ValueError("write_table: columns of different lengths")
+    for k, v in (meta or {}).items():   # every header field one line: none can forge another (period_s, side)
+        problem = header_field_problem(f"{k}: {v}", MAX_FIELD)
+        if problem:
+            raise ParameterError(f"header field {k}", str(v)[:80], f"one line of printable text ({problem})")
     with atomic_write(p) as tmp, tmp.open("w", encoding="utf-8", newline="") as fh:
         for k, v in (meta or {}).items():
             fh.write(f"# {k}: {v}\n")

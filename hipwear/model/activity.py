@@ -83,6 +83,26 @@ class Activity:
         if self.side not in ("left", "right"):
             raise ActivityError(f"activity {self.name!r}: side = {self.side!r} is invalid: valid is 'left' or 'right'")
 
+    def check_runnable(self) -> None:
+        """Refuse (ActivityError, one line) what a run would refuse or what no hip does: a load or an
+        angular velocity beyond the step bounds (hipwear.model.limits), a period outside
+        [MIN_ACTIVITY_PERIOD, the cycle_period bound]. Every activity written goes through it, so that
+        nothing is written that `run` later refuses."""
+        from .limits import MAX_CYCLE_DURATION, MAX_LOAD, MAX_OMEGA, MIN_ACTIVITY_PERIOD
+        for label, arr, bound, unit, why in (("load", self.load, MAX_LOAD, "N", "above any hip contact force "
+                                              "measured in vivo: N given for kN, or a force not on the hip?"),
+                                             ("omega", self.omega, MAX_OMEGA, "rad/s", "above any hip motion: deg/s "
+                                              "given for rad/s, or degrees read as radians?")):
+            size = np.linalg.norm(np.asarray(arr, float), axis=1)
+            k = int(np.argmax(size))
+            if size[k] > bound:
+                raise ActivityError(f"activity {self.name!r}: |{label}| = {size[k]:.6g} {unit} at t = "
+                                    f"{float(self.time[k]):g} s is invalid: valid is at most {bound:g} {unit} ({why})")
+        if not MIN_ACTIVITY_PERIOD <= self.period <= MAX_CYCLE_DURATION:
+            raise ActivityError(f"activity {self.name!r}: period = {self.period!r} s is invalid: valid is "
+                                f"[{MIN_ACTIVITY_PERIOD:g}, {MAX_CYCLE_DURATION:g}] s (a cycle of a hip's motion; "
+                                "ms given for s?)")
+
     @property
     def size(self) -> int:
         return int(np.asarray(self.time).size)

@@ -19,6 +19,11 @@ MAX_LOAD = 20e3
 #: (ISO 14242-1, ProSim) and 3.0 rad/s (OpenSim walk); 50 rad/s (2900 deg/s), twenty times more,
 #: is no hip motion: larger values are input errors (deg/s given for rad/s, say).
 MAX_OMEGA = 50.0
+#: Shortest cycle an activity file may have [s]: a twentieth of a second, faster than any cyclic hip
+#: motion (running strides last 0.6-0.8 s); shorter periods are unit errors (ms given for s), refused
+#: before an importer writes them.
+MIN_ACTIVITY_PERIOD = 0.05
+
 #: Longest cycle [s] where cycles come from the master or the load (cycle_mode 'master' or 'load'):
 #: the upper bound of cycle_period. A gait cycle lasts about 1 s, sit-to-stand a few; a cycle that runs
 #: on for 100 s means the master's cycle input is not connected (or the load never rises).

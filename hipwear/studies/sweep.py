@@ -37,6 +37,7 @@ mu* and sigma).
 from __future__ import annotations
 
 import csv
+import os
 import hashlib
 import json
 import sys
@@ -207,7 +208,8 @@ def read_results(path: Path, fields: list[str] | None = None, repair: bool = Fal
         if len(cells) != len(header) or (last and not complete):
             if last and repair:
                 good = text[: text.rfind(line)]
-                with open(path, "r+", encoding="utf-8", newline="") as fh:
+                from ..io.files import open_own
+                with open_own(path, "--output (results.csv)", append=False) as fh:
                     fh.truncate(len(good.encode("utf-8")))
                 print(f"hipwear: {path}: its last row was cut mid-line (a crash or a full disk while writing); "
                       "dropped it, that case runs again", file=sys.stderr)
@@ -228,8 +230,9 @@ class _Writer:
     """Appends rows to results.csv, flushing each (only the client process writes)."""
 
     def __init__(self, path: Path, fields: list[str]) -> None:
-        new = not path.is_file() or path.stat().st_size == 0
-        self.fh = open(path, "a", newline="", encoding="utf-8")
+        from ..io.files import open_own
+        self.fh = open_own(path, "--output (results.csv)")
+        new = os.fstat(self.fh.fileno()).st_size == 0
         self.w = csv.DictWriter(self.fh, fieldnames=fields)
         if new:
             self.w.writeheader()

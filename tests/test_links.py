@@ -1,0 +1,92 @@
+"""Nothing outside the outputs, ever (#32, item 1): an output path that is a symbolic link is replaced
+as a link, never written through, by every writer (hipwear.io.files.atomic_write in Python,
+create_beside in the native FMU's C); a sweep appends only to a file of its own (open_own); the link's
+target stays byte-identical in every case."""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from hipwear.cli import main
+
+TARGET_TEXT = b"not hipwear's: must stay as it is\n"
+
+#: every command that writes a named file, with OUT where its output goes (quick cases)
+COMMANDS = [
+    ["run", "--activity", "iso14242-1", "--json", "OUT"],
+    ["run", "--activity", "iso14242-1", "--maps", "OUT"],
+    ["run", "--activity", "iso14242-1", "--trace", "OUT"],
+    ["make-activity", "invivo-walk-surrogate", "--body-weight", "700", "--output", "OUT"],
+    ["fmu-input", "--activity", "iso14242-1", "--output", "OUT"],
+    ["import-opensim", "--reaction", "@models/opensim/gait2392-walk/subject01_walk1_JointReaction_pelvis.sto",
+     "--coordinates", "@models/opensim/gait2392-walk/subject01_walk1_Kinematics.sto", "--side", "right",
+     "--output", "OUT"],
+]
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def planted(tmp_path: Path, name: str) -> tuple[Path, Path]:
+    outside = tmp_path / "outside" / "precious.txt"
+    outside.parent.mkdir()
+    outside.write_bytes(TARGET_TEXT)
+    link = tmp_path / name
+    link.symlink_to(outside)
+    return link, outside
+
+
+@pytest.mark.parametrize("argv", COMMANDS, ids=lambda a: f"{a[0]} {a[-2]}")
+def test_a_link_at_an_output_is_replaced_never_written_through(argv, tmp_path, capsys):
+    link, outside = planted(tmp_path, "out.file")
+    args = [str(link) if a == "OUT" else str(ROOT / a[1:]) if a.startswith("@") else a for a in argv]
+    assert main(["-q", *args]) == 0, capsys.readouterr().err
+    assert outside.read_bytes() == TARGET_TEXT
+    assert not link.is_symlink() and link.is_file() and link.stat().st_size > 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.file", "outside"]   # no temporary left
+
+
+@pytest.mark.fmu
+def test_build_fmu_replaces_a_link_at_its_output(tmp_path, capsys):
+    link, outside = planted(tmp_path, "sl.fmu")
+    assert main(["build-fmu", "--output", str(link)]) == 0
+    assert outside.read_bytes() == TARGET_TEXT and not link.is_symlink()
+    import zipfile
+    assert "modelDescription.xml" in zipfile.ZipFile(link).namelist()
+
+
+@pytest.mark.fmu
+@pytest.mark.parametrize("runtime", ["native", "python"])
+def test_the_fmus_result_file_replaces_a_link_and_follows_none(runtime, fmu_path, python_fmu_path, iso, tmp_path):
+    from hipwear.fmi.cosim import run_fmu
+    link, outside = planted(tmp_path, "maps.csv")
+    # a link planted at the name the native runtime once wrote through (RESULT.part-<pid>) stays untouched too
+    old = tmp_path / f"maps.csv.part-{os.getpid()}"
+    old.symlink_to(outside)
+    run_fmu(fmu_path if runtime == "native" else python_fmu_path, iso, cycles=1, result_file=str(link))
+    assert outside.read_bytes() == TARGET_TEXT
+    assert not link.is_symlink() and link.read_text().startswith("# kind: hipwear wear maps")
+    assert old.is_symlink()
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["maps.csv", old.name, "outside"])
+
+
+def test_a_sweep_appends_only_to_a_file_of_its_own(tmp_path, capsys):
+    """A resumed sweep adds its missing cases to results.csv; where that name is a link (to a file that
+    holds the finished rows, say), it refuses with a line instead of appending through it."""
+    pytest.importorskip("dask", reason="the sweep needs the sweep extra (dask)")
+    out = tmp_path / "sweep"
+    cfg = tmp_path / "s.toml"
+    cfg.write_text('[base]\nactivity = "iso14242-1"\n[base.parameters]\nmesh_resolution = 0.2\n'
+                   '[vary.cup_inclination]\nvalues = [0.6, 0.7]\n')
+    argv = ["-q", "sweep", "--config", str(cfg), "--scheduler", "serial", "--output", str(out)]
+    assert main(argv) == 0, capsys.readouterr().err
+    rows = (out / "results.csv").read_bytes().splitlines(keepends=True)
+    outside = tmp_path / "outside.csv"
+    outside.write_bytes(b"".join(rows[:-1]))        # one case short: the resumed sweep would append it
+    before = outside.read_bytes()
+    (out / "results.csv").unlink()
+    (out / "results.csv").symlink_to(outside)
+    code = main(argv)
+    err = capsys.readouterr().err
+    assert code == 2 and "it is a link" in err, err[-600:]
+    assert outside.read_bytes() == before and (out / "results.csv").is_symlink()
