@@ -15,7 +15,7 @@ import numpy as np
 
 from ..model.activity import Activity
 from ..errors import FMURunError
-from .variables import INPUT_NAMES, OUTPUT_NAMES
+from .variables import CYCLE_INPUT, INPUT_NAMES, OUTPUT_NAMES
 from ..model.parameters import Parameters
 
 
@@ -24,10 +24,13 @@ from ..model.parameters import Parameters
 MAX_SIGNAL_ROWS = 2_000_000
 
 
-def input_signal(activity: Activity, cycles: int, steps_per_cycle: int | None = None) -> np.ndarray:
-    """fmpy input: structured array with 'time' and the six inputs over `cycles` periods, with a
-    closing sample at the end so interpolation is defined up to the stop time. Bounded before any work:
-    at most MAX_SIGNAL_ROWS rows."""
+def input_signal(activity: Activity, cycles: int, steps_per_cycle: int | None = None,
+                 cycle_marks: bool = False) -> np.ndarray:
+    """fmpy input: structured array with 'time', the six inputs and cycle_index over `cycles` periods,
+    with a closing sample at the end so interpolation is defined up to the stop time. cycle_index is 0
+    throughout (the clock of cycle_mode 'period' cuts the cycles), or with cycle_marks the number of
+    the cycle each sample belongs to, 1, 2, ... (for cycle_mode 'master'). Bounded before any work: at
+    most MAX_SIGNAL_ROWS rows."""
     from ..errors import ParameterError
     n_steps = activity.size if steps_per_cycle is None else steps_per_cycle
     if isinstance(cycles, bool) or not isinstance(cycles, (int, np.integer)) or cycles < 1:
@@ -42,16 +45,19 @@ def input_signal(activity: Activity, cycles: int, steps_per_cycle: int | None = 
     times = np.concatenate([t + k * activity.period for k in range(cycles)] + [[cycles * activity.period]])
     values = np.hstack([load, omega])
     values = np.vstack([values] * cycles + [values[:1]])
-    sig = np.zeros(n * cycles + 1, dtype=[("time", float)] + [(c, float) for c in INPUT_NAMES])
+    sig = np.zeros(n * cycles + 1, dtype=[("time", float)] + [(c, float) for c in INPUT_NAMES] + [(CYCLE_INPUT, int)])
     sig["time"] = times
     for k, c in enumerate(INPUT_NAMES):
         sig[c] = values[:, k]
+    if cycle_marks:
+        sig[CYCLE_INPUT] = np.minimum(np.arange(n * cycles + 1) // n + 1, cycles)
     return sig
 
 
 def write_input_csv(activity: Activity, path: str | Path, cycles: int = 1, steps_per_cycle: int | None = None) -> Path:
     """The activity as fmpy's input file (`fmpy simulate HipWear.fmu --input-file F`): a header
-    `time,load_x,...,omega_z` and one row per sample over `cycles` periods, with a closing row, SI.
+    `time,load_x,...,omega_z,cycle_index` and one row per sample over `cycles` periods, with a closing row, SI
+    (cycle_index 0: the clock of cycle_mode "period" cuts the cycles).
     Mirror the activity to the FMU's side first (activity.for_side) if it is for the other hip."""
     from ..io.files import atomic_write
     sig = input_signal(activity, cycles, steps_per_cycle)
@@ -60,7 +66,7 @@ def write_input_csv(activity: Activity, path: str | Path, cycles: int = 1, steps
         with tmp.open("w", encoding="utf-8", newline="") as fh:
             fh.write(",".join(sig.dtype.names or ()) + "\n")
             for row in sig:
-                fh.write(",".join(repr(float(x)) for x in row) + "\n")
+                fh.write(",".join(repr(float(x)) for x in tuple(row)[:-1]) + f",{int(row[-1])}\n")
     return p
 
 
