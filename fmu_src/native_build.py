@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import re
 import shutil
 import subprocess
@@ -321,16 +322,62 @@ def targets(fmi: int) -> tuple[list[Target], list[str]]:
     return out, missing
 
 
+def cache_root() -> Path | None:
+    """Where built binaries are kept, keyed by content (HIPWEAR_CACHE, else $XDG_CACHE_HOME/hipwear or
+    ~/.cache/hipwear); None where HIPWEAR_CACHE is 'off' or no home folder is known (then every build
+    compiles)."""
+    where = os.environ.get("HIPWEAR_CACHE", "")
+    if where.lower() in ("off", "0", "no"):
+        return None
+    if where:
+        return Path(where)
+    base = os.environ.get("XDG_CACHE_HOME") or (str(Path.home() / ".cache") if os.environ.get("HOME") else "")
+    return Path(base) / "hipwear" if base else None
+
+
+def _cache_key(cmd: list[str], sources: list[Path]) -> str:
+    """The content a binary follows from: the compiler command with its flags (the output path aside) and
+    every source's name and bytes, and the headers beside them."""
+    import hashlib
+    h = hashlib.sha256("\0".join(a for a in cmd if not a.startswith(str(sources[0].parent.parent))).encode())
+    for p in sorted({*sources, *sources[0].parent.glob("*.h")}):
+        h.update(b"\0" + p.name.encode() + b"\0" + p.read_bytes())
+    return h.hexdigest()
+
+
 def compile_shared(sources: list[Path], out: Path, cc: str | tuple[str, ...], windows: bool = False) -> Path:
+    """Compile the shared library `out`. A binary of the same content (compiler, flags, sources) built
+    before is taken from the cache (cache_root) instead, after its own checksum is verified; a new one
+    is stored there, written whole (or the cache is left as it was)."""
+    import hashlib
     command = (cc,) if isinstance(cc, str) else tuple(cc)
     cmd = [*command, "-shared", *CFLAGS, "-o", str(out), *map(str, sources), "-lm"]
     if not windows:
         cmd.insert(len(command) + 1, "-fPIC")
     else:
         cmd += ["-static-libgcc", "-Wl,--no-insert-timestamp"]
+    root = cache_root()
+    key = _cache_key([a for a in cmd if a != str(out)], sources) if root is not None else ""
+    cached = root / "native" / key / out.name if root is not None else None
+    if cached is not None and cached.is_file() and not cached.is_symlink():
+        data = cached.read_bytes()
+        sidecar = cached.with_name(cached.name + ".sha256")
+        if sidecar.is_file() and sidecar.read_text().strip() == hashlib.sha256(data).hexdigest():
+            out.write_bytes(data)
+            return out
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(f"compiling the native runtime failed ({' '.join(cmd)}):\n{r.stderr}")
+    if cached is not None:
+        try:
+            from hipwear.io.files import atomic_write
+            data = out.read_bytes()
+            with atomic_write(cached) as tmp:
+                tmp.write_bytes(data)
+            with atomic_write(cached.with_name(cached.name + ".sha256")) as tmp:
+                tmp.write_text(hashlib.sha256(data).hexdigest() + "\n")
+        except OSError:
+            pass   # a cache that cannot be written is no cache: the build stands
     return out
 
 
@@ -348,17 +395,19 @@ def _binaries(sources: list[Path], tmp: Path, name: str, fmi: int, windows: bool
     found, missing = targets(fmi)
     if windows and not any(t.windows for t in found):
         raise NotNative("no mingw-w64 cross compiler (x86_64-w64-mingw32-gcc; Debian: gcc-mingw-w64-x86-64)")
-    out: dict[str, Path] = {}
-    for t in found:
-        if t.windows and windows is False:
-            continue
-        folder = tmp / t.platform
-        folder.mkdir(exist_ok=True)
-        ext = ".dll" if t.windows else ".so"
-        out[f"binaries/{t.platform}/{name}{ext}"] = compile_shared(sources, folder / f"{name}{ext}", t.command,
-                                                                   t.windows)
-        if report is not None:
-            report.append(f"{t.platform} ({t.how})")
+    from concurrent.futures import ThreadPoolExecutor
+    chosen = [t for t in found if not (t.windows and windows is False)]
+    jobs = {}
+    with ThreadPoolExecutor(max_workers=max(1, min(len(chosen), os.cpu_count() or 1))) as pool:
+        for t in chosen:   # one compiler process per platform, side by side
+            folder = tmp / t.platform
+            folder.mkdir(exist_ok=True)
+            ext = ".dll" if t.windows else ".so"
+            jobs[f"binaries/{t.platform}/{name}{ext}"] = pool.submit(compile_shared, sources, folder / f"{name}{ext}",
+                                                                     t.command, t.windows)
+        out: dict[str, Path] = {key: job.result() for key, job in jobs.items()}
+    if report is not None:
+        report += [f"{t.platform} ({t.how})" for t in chosen]
     if not any(not t.windows for t in found):
         raise NotNative("no C compiler (cc, gcc or clang on the PATH, or zig cc from pip install 'hipwear[targets]')")
     if report is not None:

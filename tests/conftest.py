@@ -73,6 +73,16 @@ def fmu_path(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
+def fmu3_path(tmp_path_factory):
+    """HipWear.fmu for FMI 3.0 (hipwear build-fmu --fmi 3), built once per test session."""
+    from hipwear.fmu_src.build import build_fmu
+    from hipwear.fmu_src.native_build import find_cc, find_zig
+    if find_cc() is None and find_zig() is None:
+        pytest.skip("the FMI 3.0 FMU is native: it needs a C compiler")
+    return build_fmu(tmp_path_factory.mktemp("fmi3") / "HipWear-fmi3.fmu", fmi=3)
+
+
+@pytest.fixture(scope="session")
 def python_fmu_path(tmp_path_factory):
     """HipWear.fmu with the Python runtime (hipwear build-fmu --runtime python)."""
     from hipwear.fmu_src.build import build_fmu
@@ -82,5 +92,6 @@ def python_fmu_path(tmp_path_factory):
 def pytest_collection_modifyitems(config, items):
     """Mark every test that builds or runs an FMU `fmu` (pytest -m "not fmu" skips them)."""
     for item in items:
-        if {"fmu_path", "python_fmu_path", "driver_fmu", "fmu", "host"} & set(getattr(item, "fixturenames", ())):
+        if {"fmu_path", "fmu3_path", "python_fmu_path", "driver_fmu", "fmu", "host"} & set(getattr(item, "fixturenames",
+                                                                                                   ())):
             item.add_marker(pytest.mark.fmu)

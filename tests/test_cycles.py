@@ -107,6 +107,11 @@ def test_bad_cycle_inputs_get_one_line(iso):
     assert acc.cycles_completed == 1 and acc.last_cycle_duration == pytest.approx(80.01)
     with pytest.raises(ParameterError, match="cycle_starts"):
         simulate_trial(replace(warped(iso, (1.0,)), cycle_starts=()), hw.Parameters(cycle_mode="master"))
+    idle = hw.WearAccumulator(hw.Parameters(cycle_mode="master", **COARSE))   # a cycle input that never fires
+    for _ in range(3):
+        idle.step(40.0, load, omega)
+    said = [n for n in idle.notices if "no cycle has begun" in n]
+    assert len(said) == 1 and "cycle_index has not risen from 0" in said[0] and idle.cycles_completed == 0
     with pytest.raises(ParameterError, match="none was booked"):
         quiet(simulate_trial, warped(iso, (1.0,)), hw.Parameters(cycle_mode="load", **COARSE))
 
@@ -155,6 +160,13 @@ def test_the_fmu_refuses_a_cycle_index_that_jumps_and_says_when_it_is_ignored(fm
         said = [m for st, m in d.messages if "cycle_mode = 'period'" in m]
         assert len(said) == 1 and "ignored" in said[0]
         d.close()
+        d = Driver(str(path), start_values={"cycle_mode": "master", **COARSE})   # cycle_index never connected
+        d.inputs([0, 0, 1500.0], [0, 1.0, 0])
+        for _ in range(3):
+            assert d.step(40.0) == 0
+        said = [m for st, m in d.messages if st == 1 and "no cycle has begun in" in m]
+        assert len(said) == 1 and "cycle_index has not risen from 0" in said[0]
+        d.close()
 
 
 def test_the_fmu_warns_once_with_the_period_it_sees(iso, fmu_path, python_fmu_path):
@@ -170,14 +182,10 @@ def test_the_fmu_warns_once_with_the_period_it_sees(iso, fmu_path, python_fmu_pa
         d.close()
 
 
-def test_the_fmi3_fmu_with_the_masters_cycles_equals_simulate_trial(iso, tmp_path_factory):
+def test_the_fmi3_fmu_with_the_masters_cycles_equals_simulate_trial(iso, fmu3_path):
     from fmpy import extract, read_model_description
     from fmpy.fmi3 import FMU3Slave
-    from hipwear.fmu_src.build import build_fmu
-    from hipwear.fmu_src.native_build import find_cc
-    if find_cc() is None:
-        pytest.skip("the FMI 3.0 FMU is native: it needs a C compiler")
-    path = str(build_fmu(tmp_path_factory.mktemp("fmi3c") / "HipWear.fmu", fmi=3))
+    path = str(fmu3_path)
     trial = warped(iso)
     ref = quiet(simulate_trial, trial, hw.Parameters(cycle_mode="master", **COARSE))
     md = read_model_description(path)

@@ -21,12 +21,8 @@ ACTIVITIES = ["iso14242-1", "prosim", "opensim-gait2392-walk", "invivo-walk-surr
 
 
 @pytest.fixture(scope="module")
-def fmu3(tmp_path_factory):
-    from hipwear.fmu_src.build import build_fmu
-    from hipwear.fmu_src.native_build import find_cc
-    if find_cc() is None:
-        pytest.skip("the FMI 3.0 FMU is native: it needs a C compiler")
-    return build_fmu(tmp_path_factory.mktemp("fmi3") / "HipWear-fmi3.fmu", fmi=3)
+def fmu3(fmu3_path):
+    return fmu3_path
 
 
 class Slave:

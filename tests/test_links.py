@@ -1,7 +1,7 @@
 """Nothing outside the outputs, ever (#32, item 1): an output path that is a symbolic link is replaced
 as a link, never written through, by every writer (hipwear.io.files.atomic_write in Python,
 create_beside in the native FMU's C); a sweep appends only to a file of its own (open_own); the link's
-target stays byte-identical in every case."""
+target stays byte-identical in every case. (build-fmu's output: tests/test_targets.py, with its report.)"""
 from __future__ import annotations
 
 import os
@@ -44,15 +44,6 @@ def test_a_link_at_an_output_is_replaced_never_written_through(argv, tmp_path, c
     assert outside.read_bytes() == TARGET_TEXT
     assert not link.is_symlink() and link.is_file() and link.stat().st_size > 0
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.file", "outside"]   # no temporary left
-
-
-@pytest.mark.fmu
-def test_build_fmu_replaces_a_link_at_its_output(tmp_path, capsys):
-    link, outside = planted(tmp_path, "sl.fmu")
-    assert main(["build-fmu", "--output", str(link)]) == 0
-    assert outside.read_bytes() == TARGET_TEXT and not link.is_symlink()
-    import zipfile
-    assert "modelDescription.xml" in zipfile.ZipFile(link).namelist()
 
 
 @pytest.mark.fmu

@@ -28,10 +28,9 @@ def _need_zig():
 
 
 @pytest.fixture(scope="module")
-def fmu3(tmp_path_factory):
+def fmu3(fmu3_path):
     _need_zig()
-    from hipwear.fmu_src.build import build_fmu
-    return build_fmu(tmp_path_factory.mktemp("targets") / "HipWear-fmi3.fmu", fmi=3)
+    return fmu3_path
 
 
 def glibc_versions(binary: Path) -> list[tuple[int, ...]]:
@@ -91,10 +90,17 @@ def test_the_aarch64_binary_runs_the_iso_cycle_under_qemu_as_x86_64_does(fmu3, i
 
 
 def test_build_fmu_says_which_platforms_it_built_and_why_not(tmp_path, capsys, monkeypatch):
+    """The report, on a machine without mingw-w64; and a link at the output is replaced, never written
+    through (#32: the target stays byte-identical)."""
     from hipwear.cli import main
     import hipwear.fmu_src.native_build as nb
     monkeypatch.setattr(nb, "find_mingw", lambda: None)        # as on a machine without mingw-w64
+    outside = tmp_path / "precious.txt"
+    outside.write_bytes(b"not hipwear's\n")
+    (tmp_path / "H.fmu").symlink_to(outside)
     assert main(["build-fmu", "--output", str(tmp_path / "H.fmu")]) == 0
+    assert outside.read_bytes() == b"not hipwear's\n" and not (tmp_path / "H.fmu").is_symlink()
+    assert "modelDescription.xml" in zipfile.ZipFile(tmp_path / "H.fmu").namelist()
     out, err = capsys.readouterr()
     assert "binaries for linux64 (" in out and "C sources for any other platform" in out
     assert "not built: win64: no mingw-w64" in err

@@ -115,6 +115,13 @@ int hw_integrate_marked(hw_accumulator *a, double dt, const hw_step_plan *plan, 
         }
         hw_clear_cycle(a);
     } else if (!run->cycle_started && (cy->t_cycle + dt > HW_MAX_CYCLE_DURATION || cy->steps + 1 > HW_MAX_CYCLE_STEPS)) {
+        if (run->partial_time == 0.0 && a->notice) {   /* said once: the cycle input may not be connected */
+            char msg[HW_MSG];
+            snprintf(msg, sizeof msg, "no cycle has begun in %.6g s (%s): nothing is booked until one does; is the "
+                     "cycle input connected?", cy->t_cycle, a->setup.cycle_mode == HW_MODE_MASTER
+                     ? "the master's cycle_index has not risen from 0" : "no heel strike was detected in the load");
+            a->notice(a->notice_env, msg);
+        }
         run->partial_time += cy->t_cycle;   /* a long wait for the first cycle: its integrals are dropped */
         hw_clear_cycle(a);
     }

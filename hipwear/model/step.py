@@ -256,6 +256,11 @@ def integrate_marked(setup: Setup, cycle: CycleIntegrals, run: RunState, dt: flo
                                f"{run.time:.6g} s, are a partial cycle: integrated but not booked")
         clear_cycle(cycle)
     elif not run.cycle_started and (cycle.t_cycle + dt > MAX_CYCLE_DURATION or cycle.steps + 1 > MAX_CYCLE_STEPS):
+        if run.partial_time == 0.0:   # said once: the cycle input may not be connected
+            what = "the master's cycle_index has not risen from 0" if setup.params.cycle_mode == "master" else \
+                "no heel strike was detected in the load"
+            run.notices.append(f"no cycle has begun in {cycle.t_cycle:.6g} s ({what}): nothing is booked until one "
+                               "does; is the cycle input connected?")
         run.partial_time += cycle.t_cycle   # a long wait for the first cycle: its integrals are dropped
         clear_cycle(cycle)
     rates = StepRates(carried=np.zeros(3))
