@@ -107,3 +107,16 @@ def test_the_guides_fmpy_snippet_runs_and_gives_the_cores_wear(fmu_path):
     act = hw.load_activity("prosim")
     ref = hw.simulate(act, hw.Parameters(), cycles=1e6)
     assert scope["res"]["wear_volume"][-1] == pytest.approx(ref.wear_volume("archard_constant"), rel=1e-9)
+
+
+def test_the_guides_step_size_table_is_what_the_code_computes():
+    """docs/fmu-guide.md's convergence table against the communication step (#33, item 3) is generated;
+    it is what hipwear.studies.step_size computes now, and the differences shrink as the step does."""
+    from hipwear.studies.step_size import BEGIN, END, GUIDE, page_with_table, step_table
+    table = step_table()
+    text = GUIDE.read_text(encoding="utf-8")
+    assert page_with_table(text, table) == text, "the table is stale: python -m hipwear.studies.step_size --write"
+    for col in (3, 4):
+        d = [float(row.split("|")[col].split("%")[0]) for row in table.splitlines()[2:-1]]
+        assert d[-1] < d[0] / 10 and d[2] < d[0], (col, d)   # 800 steps against 25, 100 against 25
+    assert BEGIN in text and END in text

@@ -50,8 +50,11 @@ PERIOD_MISMATCH = 0.01
 MAX_CYCLES = 1e10
 #: Largest amount of work one step of the accumulator (one FMI step) may cost, in node-steps: the
 #: mesh's nodes times the sub-steps the step is cut into at cycle ends (plus a worn-surface
-#: solve's worst case, 61 passes over the nodes). About half a second in the FMU's native runtime
-#: (about 10 ns a node-step) and two in numpy (about 40 ns): no legal call runs much longer.
+#: solve's worst case, 61 passes over the nodes). A plain pass costs about 10 ns a node in the native
+#: runtime, but a pass that ends a cycle books all six laws on every node (pow, log): the largest step the
+#: bound allows on the default mesh, doStep(0, 9695) over 9695 cycle ends, took 15.5 s CPU in the native
+#: runtime (measured 2026-12-19, x86_64, zig cc -O2 -mcpu=baseline); a step that spans no cycle end costs
+#: about a millisecond. Longer steps are refused before any work.
 MAX_STEP_NODE_STEPS = 5e7
 #: Newton iterations of the worn-surface contact solve, at most (hipwear.model.contact.worn).
 FIELD_SOLVE_ITERATIONS = 60
