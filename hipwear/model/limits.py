@@ -53,8 +53,8 @@ MAX_CYCLES = 1e10
 #: solve's worst case, 61 passes over the nodes). A plain pass costs about 10 ns a node in the native
 #: runtime, but a pass that ends a cycle books all six laws on every node (pow, log): the largest step the
 #: bound allows on the default mesh, doStep(0, 9695) over 9695 cycle ends, took 15.5 s CPU in the native
-#: runtime (measured 2026-12-19, x86_64, zig cc -O2 -mcpu=baseline); a step that spans no cycle end costs
-#: about a millisecond. Longer steps are refused before any work.
+#: runtime (measured 2026-12-19, x86_64, zig cc -O2 -mcpu=baseline); an ISO step of 10 ms (no cycle end, or
+#: one) 0.4 ms CPU through fmpy, the calls included. Longer steps are refused before any work.
 MAX_STEP_NODE_STEPS = 5e7
 #: Newton iterations of the worn-surface contact solve, at most (hipwear.model.contact.worn).
 FIELD_SOLVE_ITERATIONS = 60
