@@ -308,3 +308,27 @@ def test_fmi3_modes_as_the_standard_has_them(fmu3, tmp_path):
         names = subprocess.run(["nm", "-D", "--defined-only", str(so)], capture_output=True, text=True).stdout.split()
         exported = [n for n in names if n.startswith("fmi")]
         assert exported and all(n.startswith("fmi3") for n in exported), [n for n in exported if "fmi2" in n][:3]
+
+
+def test_fmi3_refusals_speak_fmi3(fmu3):
+    """A wrong getter is told FMI 3.0's function (fmi3GetFloat64, not fmi3GetReal), and FMI 3.0's own
+    variables (time, nodes, the maps) are named, not called 'not a variable' (#33, item 4; #32, item 6)."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi3 import FMU3Slave
+    md = read_model_description(str(fmu3))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    log: list = []
+    s = FMU3Slave(guid=md.guid, unzipDirectory=extract(str(fmu3)), modelIdentifier=md.coSimulation.modelIdentifier,
+                  instanceName="w")
+    s.instantiate(logMessage=lambda e, st, c, m: log.append(m.decode()), loggingOn=True)
+    with pytest.raises(FMICallException):
+        s.getInt32([vr["load_x"]])
+    assert "is of type Float64, not Int32: use fmi3GetFloat64" in log[-1], log[-1]
+    with pytest.raises(FMICallException):
+        s.getInt32([vr["nodes"]])
+    assert "nodes, of type UInt64: use fmi3GetUInt64" in log[-1], log[-1]
+    with pytest.raises(FMICallException):
+        s.getBoolean([vr["wear_depth_map"]])
+    assert "a map output, an array of type Float64" in log[-1], log[-1]
+    s.freeInstance()

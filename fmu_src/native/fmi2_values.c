@@ -13,17 +13,27 @@
 
 /* ---------------------------------------------------------------- values */
 static const char *TYPE_NAMES[] = {"Real", "Integer", "Boolean", "String"};
+static const char *TYPE_NAMES3[] = {"Float64", "Int32", "Boolean", "String"};   /* FMI 3.0's names */
 
 int check_vr(hw_instance *in, fmi2ValueReference vr, int type, const char *fn) {
+    const char *const *names = in->log3 ? TYPE_NAMES3 : TYPE_NAMES;
     if (vr >= HW_N_VARIABLES) {
+        if (in->log3 && vr >= HW3_VR_TIME && vr < HW3_VR_ARRAYS + HW3_N_ARRAYS) {   /* FMI 3.0's own variables */
+            const char *what = vr == HW3_VR_TIME ? "time, the independent variable, of type Float64: use fmi3GetFloat64"
+                               : vr == HW3_VR_NODES ? "nodes, of type UInt64: use fmi3GetUInt64 or fmi3SetUInt64"
+                                                    : "a map output, an array of type Float64: use fmi3GetFloat64";
+            logf_(in, fmi2Error, "HipWear: %s: valueReference %u is %s", fn, vr, what);
+            return -1;
+        }
         logf_(in, fmi2Error, "HipWear: %s: valueReference %u is not a variable of this FMU (valid: 0 to %d, see "
-              "modelDescription.xml)", fn, vr, HW_N_VARIABLES - 1);
+              "modelDescription.xml)", fn, vr, (in->log3 ? HW3_VR_ARRAYS + HW3_N_ARRAYS : HW_N_VARIABLES) - 1);
         return -1;
     }
     const hw_variable *v = &HW_VARIABLES[vr];
     if (v->type != type) {
-        logf_(in, fmi2Error, "HipWear: %s: valueReference %u (%s) is of type %s, not %s: use fmi2%s%s", fn, vr, v->name,
-              TYPE_NAMES[v->type], TYPE_NAMES[type], strncmp(fn, "fmi2Set", 7) == 0 ? "Set" : "Get", TYPE_NAMES[v->type]);
+        const char *family = in->log3 ? "fmi3" : "fmi2";
+        logf_(in, fmi2Error, "HipWear: %s: valueReference %u (%s) is of type %s, not %s: use %s%s%s", fn, vr, v->name,
+              names[v->type], names[type], family, strncmp(fn + 4, "Set", 3) == 0 ? "Set" : "Get", names[v->type]);
         return -1;
     }
     return 0;
