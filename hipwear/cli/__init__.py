@@ -120,12 +120,15 @@ def parser() -> argparse.ArgumentParser:
     common(s)
     s.set_defaults(func=cmd_compare_laws)
     s = _command(sub, "sensitivity", "studies 2-3: kinematics, load components, body weight")
-    s.add_argument("which", choices=["kinematics", "load-components", "body-weight"])
+    s.add_argument("which", choices=["kinematics", "load-components", "body-weight"],
+                   help="the sensitivity study: kinematics, load-components or body-weight")
     common(s)
     s.set_defaults(func=cmd_sensitivity)
     s = _command(sub, "compare-activities", "study 4: boundary conditions (NAME@INCLINATION_DEG ...)")
     s.add_argument("cases", nargs="*", default=["invivo-walk-surrogate@35", "opensim-gait2392-walk@35", "iso14242-1@45",
-                                                    "prosim@45"])
+                                                    "prosim@45"],
+                   help="activities, NAME or NAME@INCLINATION_DEG (a shipped name or a CSV path; the inclination "
+                        "in degrees, default the run's)")
     common(s)
     s.set_defaults(func=cmd_compare_activities)
     s = _command(sub, "compare-cs", "study 5: cross-shear definitions and weightings")
@@ -188,7 +191,8 @@ def parser() -> argparse.ArgumentParser:
     il.add_argument("--output", required=True, help="activity CSV to write")
     il.set_defaults(func=cmd_import_loads)
     m = _command(sub, "make-activity", "invivo-walk-surrogate at another body weight or peak ratio, as an activity CSV")
-    m.add_argument("name", choices=["invivo-walk-surrogate"])
+    m.add_argument("name", choices=["invivo-walk-surrogate"], help="the constructed activity to make: "
+                   "invivo-walk-surrogate")
     m.add_argument("--body-weight", type=_positive, required=True,
                    help="body weight [N] (the shipped file: the mean of the ten measured patients, docs/validation.md)")
     m.add_argument("--peak-ratio", type=float, default=None,

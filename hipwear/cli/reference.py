@@ -41,10 +41,16 @@ def commands_markdown() -> str:
             if isinstance(a, argparse._HelpAction) or a.help == argparse.SUPPRESS:
                 continue
             flags = ", ".join(f"`{s}`" for s in a.option_strings) or f"`{a.dest}`"
-            default = "" if a.default in (None, False, [], argparse.SUPPRESS) or not a.option_strings else \
-                f" (default {a.default})"
-            choices = f" One of: {', '.join(map(str, a.choices))}." if a.choices and a.option_strings else ""
-            rows.append(f"| {flags} | {(a.help or '').replace('|', '/')}{default}{choices} |")
+            text = (a.help or "").replace("%%", "%").replace("|", "/").rstrip(".")
+            # the default and the choices once each: not where the help says them already
+            default = "" if a.default in (None, False, [], argparse.SUPPRESS) or not a.option_strings or \
+                "default" in text else f" (default {a.default})"
+            listed = a.choices and all(str(c) in text for c in a.choices)
+            choices = f"; one of {', '.join(map(str, a.choices))}" if a.choices and not listed else ""
+            if not text:
+                text = f"one of {', '.join(map(str, a.choices))}" if a.choices else a.dest.replace("_", " ")
+                choices = ""
+            rows.append(f"| {flags} | {text}{default}{choices} |")
         if rows:
             out += ["| option | meaning |", "|---|---|", *rows, ""]
         if sp.epilog:
