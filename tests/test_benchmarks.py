@@ -10,8 +10,9 @@ ROOT = Path(__file__).resolve().parent.parent
 
 @pytest.mark.slow
 def test_benchmarks_short_mode_runs_and_prints_ratios():
+    # a hang guard, not a time limit: far above any honest run on a loaded machine (it takes about 20 s)
     r = subprocess.run([sys.executable, "-m", "benchmarks", "--short"], cwd=ROOT, capture_output=True, text=True,
-                       timeout=600)
+                       timeout=3600)
     assert r.returncode == 0, r.stderr[-3000:]
     out = r.stdout
     assert "| benchmark | measured | ratio | check | target |" in out

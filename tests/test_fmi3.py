@@ -25,6 +25,17 @@ def fmu3(fmu3_path):
     return fmu3_path
 
 
+def raw_slave(fmu, name: str, log: list):
+    """fmpy's FMU3Slave instantiated with its log into `log`, for raw calls; and the value references."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi3 import FMU3Slave
+    md = read_model_description(str(fmu))
+    s = FMU3Slave(guid=md.guid, unzipDirectory=extract(str(fmu)), modelIdentifier=md.coSimulation.modelIdentifier,
+                  instanceName=name)
+    s.instantiate(logMessage=lambda env, st, cat, msg: log.append(msg.decode()), loggingOn=True)
+    return s, {v.name: v.valueReference for v in md.modelVariables}
+
+
 class Slave:
     """fmpy's FMU3Slave with the FMU's log captured."""
 
@@ -211,14 +222,8 @@ def test_every_refusal_of_a_getter_or_setter_carries_a_line(fmu3):
     fmi3Error comes with one log line naming the fmi3 function and what is valid (#33, item 4); nodes is
     never computed from an invalid mesh_resolution (#33, item 2: 1e-9 rad would be 4e17 nodes)."""
     from ctypes import POINTER, c_double, c_int32, c_uint32, c_uint64
-    from fmpy import extract, read_model_description
-    from fmpy.fmi3 import FMU3Slave
-    md = read_model_description(str(fmu3))
-    vr = {v.name: v.valueReference for v in md.modelVariables}
     log: list = []
-    fmu = FMU3Slave(guid=md.guid, unzipDirectory=extract(str(fmu3)), modelIdentifier=md.coSimulation.modelIdentifier,
-                    instanceName="r")
-    fmu.instantiate(logMessage=lambda env, st, cat, msg: log.append(msg.decode()), loggingOn=True)
+    fmu, vr = raw_slave(fmu3, "r", log)
     one = (c_uint32 * 1)(vr["cycles_completed"])
     ints = (c_int32 * 2)()
     calls = [
@@ -313,15 +318,9 @@ def test_fmi3_modes_as_the_standard_has_them(fmu3, tmp_path):
 def test_fmi3_refusals_speak_fmi3(fmu3):
     """A wrong getter is told FMI 3.0's function (fmi3GetFloat64, not fmi3GetReal), and FMI 3.0's own
     variables (time, nodes, the maps) are named, not called 'not a variable' (#33, item 4; #32, item 6)."""
-    from fmpy import extract, read_model_description
     from fmpy.fmi1 import FMICallException
-    from fmpy.fmi3 import FMU3Slave
-    md = read_model_description(str(fmu3))
-    vr = {v.name: v.valueReference for v in md.modelVariables}
     log: list = []
-    s = FMU3Slave(guid=md.guid, unzipDirectory=extract(str(fmu3)), modelIdentifier=md.coSimulation.modelIdentifier,
-                  instanceName="w")
-    s.instantiate(logMessage=lambda e, st, c, m: log.append(m.decode()), loggingOn=True)
+    s, vr = raw_slave(fmu3, "w", log)
     with pytest.raises(FMICallException):
         s.getInt32([vr["load_x"]])
     assert "is of type Float64, not Int32: use fmi3GetFloat64" in log[-1], log[-1]

@@ -93,8 +93,8 @@ def test_build_fmu_says_which_platforms_it_built_and_why_not(tmp_path, capsys, m
     """The report, on a machine without mingw-w64; and a link at the output is replaced, never written
     through (#32: the target stays byte-identical)."""
     from hipwear.cli import main
-    import hipwear.fmu_src.native_build as nb
-    monkeypatch.setattr(nb, "find_mingw", lambda: None)        # as on a machine without mingw-w64
+    import hipwear.fmu_src.native_compile as nc
+    monkeypatch.setattr(nc, "find_mingw", lambda: None)        # as on a machine without mingw-w64
     outside = tmp_path / "precious.txt"
     outside.write_bytes(b"not hipwear's\n")
     (tmp_path / "H.fmu").symlink_to(outside)

@@ -67,6 +67,7 @@ int check_settable(hw_instance *in, const fmi2ValueReference vr[], size_t n, con
 int check_counts(hw_instance *in, size_t nvr, size_t n_values, const char *fn);
 int check_arrays(hw_instance *in, const fmi2ValueReference vr[], size_t n, const void *values, const char *fn);
 int check_range(const char *name, double x, char *err);   /* a Real parameter against its declared range */
+int check_parameters(const hw_params *p, char *err);       /* every parameter (fmi2_params.c) */
 int check_gettable(hw_instance *in, const fmi2ValueReference vr[], size_t n, const void *values, int type,
                    const char *fn);
 void refresh(hw_instance *in, const hw_step_state *st);
