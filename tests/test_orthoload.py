@@ -130,3 +130,30 @@ def test_an_opensim_walk_through_a_workbook_wears_as_itself(tmp_path):
     a, b = hw.simulate(act, prm), hw.simulate(ref, prm)
     for law in a.laws:
         assert a.wear_volume(law) == pytest.approx(b.wear_volume(law), rel=1e-9)
+
+
+def test_a_text_cell_in_the_cycle_and_xml_entities_are_refused_never_dropped(tmp_path):
+    """#32: a workbook row with a text cell is refused, naming the row and the cell (it was dropped
+    silently); a sheet whose XML declares entities (a DTD) is one line, not a traceback."""
+    bw, pct, f = synthetic()
+    good = write_workbook(tmp_path / "good.xlsx", bw, pct, f)
+    with zipfile.ZipFile(good) as z:
+        parts = {n: z.read(n) for n in z.namelist()}
+    sheet = next(n for n in parts if n.startswith("xl/worksheets/") and n.endswith(".xml"))
+
+    def variant(name, xml):
+        path = tmp_path / name
+        with zipfile.ZipFile(path, "w") as z:
+            for n, data in parts.items():
+                z.writestr(n, xml if n == sheet else data)
+        return path
+    dtd = parts[sheet].replace(b"?>", b'?><!DOCTYPE worksheet [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;">]>', 1)
+    dtd = dtd.replace(b"<v>", b"<v>&b;", 1)     # an entity used in a cell
+    with pytest.raises(ActivityError, match=r"cannot be read .*XML entities, a DTD and broken XML are refused"):
+        read_workbook(variant("dtd.xlsx", dtd))
+    wb = openpyxl.load_workbook(good)
+    ws = wb["BW"]
+    ws.cell(row=20, column=3).value = "n/a"
+    wb.save(tmp_path / "text.xlsx")
+    with pytest.raises(ActivityError, match=r"row 20: the Fy cell is 'n/a': valid is a number"):
+        read_workbook(tmp_path / "text.xlsx")

@@ -105,22 +105,23 @@ def read_workbook(path: str | Path) -> tuple[float, np.ndarray, np.ndarray]:
         if SHEET not in wb.sheetnames:
             raise ActivityError(f"{p}: no sheet {SHEET!r} (found: {', '.join(wb.sheetnames)})")
         rows = []
-        for k, row in enumerate(wb[SHEET].iter_rows(values_only=True)):
-            if k >= MAX_ROWS:
-                raise ActivityError(f"{p}: sheet {SHEET!r} has more than {MAX_ROWS} rows")
-            rows.append(row)
+        try:   # the sheet's XML is parsed as it is read: entities (a DTD) and other broken XML end here
+            for k, row in enumerate(wb[SHEET].iter_rows(values_only=True)):
+                if k >= MAX_ROWS:
+                    raise ActivityError(f"{p}: sheet {SHEET!r} has more than {MAX_ROWS} rows")
+                rows.append(row)
+        except ActivityError:
+            raise
+        except Exception as exc:   # expat's ParseError (entities refused), openpyxl's own kinds
+            raise ActivityError(f"{p}: sheet {SHEET!r} cannot be read ({type(exc).__name__}: XML entities, a DTD "
+                                "and broken XML are refused; save the workbook again from a spreadsheet program)"
+                                ) from None
     finally:
         wb.close()
     bw_row, bw = _body_weight(rows, p)
     columns = _columns(rows, p)
     width = max(columns.values()) + 1
-    data: list[tuple[float, ...]] = []
-    for k, r in enumerate(rows):
-        if k == bw_row or len(r) < width:
-            continue
-        d = [_number(r[columns[key]]) for key in ("time", "cycle", "Fx", "Fy", "Fz")]
-        if all(v is not None for v in d):
-            data.append(tuple(float(v) for v in d if v is not None))
+    data = _data_rows(rows, columns, bw_row, width, p)
     start = next((i for i, d in enumerate(data) if d[0] == 0 and d[1] == 0), None)
     if start is None:
         raise ActivityError(f"{p}: no row where time and cycle are both 0 (the cycle's start)")
@@ -145,3 +146,22 @@ def workbook_to_force_table(path: str | Path, output: str | Path, side: str) -> 
                       meta={"side": side, "body_weight_N": bw,
                             "source": f"OrthoLoad workbook {Path(path).name}, sheet {SHEET} (Bergmann et al. 2016)"})
     return out, bw
+
+
+def _data_rows(rows: list, columns: dict, bw_row: int, width: int, p: Path) -> list[tuple[float, ...]]:
+    """(time, cycle, Fx, Fy, Fz) of every row whose five cells are numbers; a row with a time and a cycle
+    whose force cell holds text is refused (never dropped)."""
+    data: list[tuple[float, ...]] = []
+    for k, r in enumerate(rows):
+        if k == bw_row or len(r) < width:
+            continue
+        d = [_number(r[columns[key]]) for key in ("time", "cycle", "Fx", "Fy", "Fz")]
+        if all(v is not None for v in d):
+            data.append(tuple(float(v) for v in d if v is not None))
+        elif d[0] is not None and d[1] is not None:   # a data row: a cell that holds something but no number
+            bad = [key for key in ("Fx", "Fy", "Fz")
+                   if r[columns[key]] is not None and _number(r[columns[key]]) is None]
+            if bad:
+                raise ActivityError(f"{p}: sheet {SHEET!r} row {k + 1}: the {bad[0]} cell is {r[columns[bad[0]]]!r}: "
+                                    "valid is a number (every row of the cycle is kept, or the file refused)")
+    return data
