@@ -298,3 +298,17 @@ def test_a_python_runtime_state_carries_a_checksum_over_all_it_holds():
         np.savez(buf, **forged)
         with pytest.raises(StateFormatError, match="checksum does not match"):
             decode(buf.getvalue())
+
+
+@pytest.mark.parametrize("mode", ["master", "load"])
+def test_one_periodic_activity_refuses_the_trial_modes_with_a_line(iso, mode, tmp_path, capsys):
+    """simulate (and run, mixes, long-term runs over it) cuts one periodic activity by its period; a
+    trial's modes are refused with one line that names where they belong, never an internal error."""
+    with pytest.raises(ParameterError, match=r"cycle_mode = '\w+' is invalid: valid is 'period' .*simulate_trial"):
+        hw.simulate(iso, hw.Parameters(cycle_mode=mode))
+    from hipwear.cli import main
+    cfg = tmp_path / "run.toml"
+    cfg.write_text(f'[parameters]\ncycle_mode = "{mode}"\n')
+    assert main(["run", "--activity", "iso14242-1", "--config", str(cfg)]) == 2
+    err = capsys.readouterr().err
+    assert "cycle_mode" in err and "Traceback" not in err

@@ -153,6 +153,22 @@ def _cycle_messages(cyc: CycleResult, name: str, field: bool, rim_pressure: str 
     return out
 
 
+def _periodic_parameters(activity: Activity, params: Parameters) -> Parameters:
+    """The parameters of a run of one periodic activity: its period cuts the cycles (a cycle_period left
+    at its default becomes the activity's; another one is refused), and cycles from the master or the
+    load belong to a trial (refused with where to go)."""
+    if params.cycle_mode != "period":
+        raise ParameterError("cycle_mode", params.cycle_mode, "'period' for one periodic activity (its period cuts "
+                             "the cycles); cycles from the master or the load are a trial's: hipwear.simulate_trial, "
+                             "hipwear run-trial, or HipWear.fmu's cycle_index")
+    if params.cycle_period == DEFAULT_PERIOD and not math.isclose(params.cycle_period, activity.period, rel_tol=1e-9):
+        params = params.replace(cycle_period=activity.period)
+    if not math.isclose(params.cycle_period, activity.period, rel_tol=1e-9):
+        raise ParameterError("cycle_period", params.cycle_period,
+                             f"the activity's period, {activity.period!r} s (set cycle_period to it)", "s")
+    return params
+
+
 def simulate(activity: Activity, params: Parameters | None = None, *, cycles: float = 1.0,
              steps_per_cycle: int | None = None, cycles_simulated: int = 1, laws: Sequence[str] | None = None,
              cycles_per_period: float = 1.0, progress: Callable[[int, int], None] | None = None,
@@ -174,12 +190,7 @@ def simulate(activity: Activity, params: Parameters | None = None, *, cycles: fl
         work_limit: node-steps the run may cost (default hipwear.model.limits.MAX_RUN_NODE_STEPS);
             a run that would cost more is refused before any work, with the estimate.
     """
-    params = params or Parameters()
-    if params.cycle_period == DEFAULT_PERIOD and not math.isclose(params.cycle_period, activity.period, rel_tol=1e-9):
-        params = params.replace(cycle_period=activity.period)
-    if not math.isclose(params.cycle_period, activity.period, rel_tol=1e-9):
-        raise ParameterError("cycle_period", params.cycle_period,
-                             f"the activity's period, {activity.period!r} s (set cycle_period to it)", "s")
+    params = _periodic_parameters(activity, params or Parameters())
     if isinstance(cycles, bool) or not (0 < cycles <= MAX_CYCLES):
         raise ParameterError("cycles", cycles, f"(0, {MAX_CYCLES:g}] (about 10 000 years of walking)")
     if isinstance(cycles_simulated, bool) or int(cycles_simulated) != cycles_simulated or cycles_simulated < 1:
