@@ -18,8 +18,12 @@ from hipwear.fmi import native_core
 pytestmark = pytest.mark.skipif(native_core.library() is None, reason=native_core.why() or "no native core")
 
 #: the stated tolerance between the two cores: both sum in the same order and round alike (the kernel's
-#: term-by-term sums, hipwear.model.kernels.step_columns), so what is left is libm's last bit
+#: term-by-term sums, hipwear.model.kernels.step_columns); what is left is the C core's own power-law
+#: pow (POW_REL below, a few 1e-15) and libm's last bit
 REL = 1e-12
+#: the C core's pow (kernels.c, hw_pow_shape_path) against the C library's: relative error at most
+#: POW_REL (1 + |e ln b|)
+POW_REL = 1e-15
 
 CASES = [
     ("iso14242-1", {}),
@@ -76,6 +80,39 @@ def _both(activity: str, params: hw.Parameters, **kw) -> tuple[hw.Result, hw.Res
         py = hw.simulate(act, params, backend="numpy", **kw)
     assert (nat.backend, py.backend) == ("native", "numpy")
     return nat, py
+
+
+def _pow(b, e, path):
+    out = np.empty_like(b)
+    ran = native_core.library().hw_lib_pow(len(b), native_core._ptr(b), e, native_core._ptr(out), path)
+    return ran, out
+
+
+def test_the_cores_pow_is_numpys_to_its_stated_accuracy_and_its_copies_agree_bit_for_bit():
+    """The power-law pressure's b^e (b in (0, 1], the patch's shape) against the C library's pow (math.pow:
+    glibc's is within 1 ulp; numpy's power may be its own SIMD one), over uniform and log-uniform bases
+    down to 1e-300 and the exponents the contact models give (the fitted table's equilibrium exponents
+    lie between; 1 and 1/2 exactly); the baseline and AVX2 copies give the same bits."""
+    rng = np.random.default_rng(7)
+    b = np.concatenate([rng.uniform(0.0, 1.0, 20_000), 10.0 ** rng.uniform(-17, 0, 20_000),
+                        10.0 ** rng.uniform(-300, -17, 2_000), [1.0, 0.5, 2.0 ** -1000, 2.0 ** -1001, 5e-324, 0.0]])
+    for e in (0.05, 0.3, 0.5, 0.7321, 1.0, 1.5, 2.37, 4.0, 9.0):
+        ran, out = _pow(b, e, 0)
+        assert ran in (1, 2)
+        ref = np.array([math.pow(x, e) for x in b])
+        if e in (0.5, 1.0):
+            assert np.array_equal(out, np.sqrt(b) if e == 0.5 else b), e   # exact: sqrt, and b itself
+            continue
+        y = np.abs(e * np.log(np.where(b > 0, b, 1.0)))
+        assert np.all(np.abs(out - ref) <= POW_REL * (1 + y) * ref), e
+        assert out[b == 1.0].tolist() == [1.0] and out[b == 0.0].tolist() == [0.0]
+        outside = (b < 2.0 ** -1000) | (y > 40.01)   # clear of the boundary |e ln b| = 40
+        assert np.array_equal(out[outside], ref[outside]), e   # outside its range: the C library's pow
+        base_ran, base = _pow(b, e, 1)
+        assert base_ran == 1
+        avx_ran, avx = _pow(b, e, 2)
+        if avx_ran:
+            assert np.array_equal(avx, base), e
 
 
 @pytest.mark.parametrize("activity, prm", CASES, ids=[f"{a}-{k}" for k, (a, _) in enumerate(CASES)])

@@ -54,6 +54,26 @@ def test_linux_binaries_need_glibc_2_17_at_most(fmu_path, fmu3, tmp_path):
     assert seen == 3   # linux64 (FMI 2.0), x86_64-linux and aarch64-linux (FMI 3.0)
 
 
+#: the core's transcendental functions: the Python core's numbers are glibc's, so the binaries must call
+#: the C library's, never a copy a compiler's run-time library brings (zig's compiler-rt has its own sin
+#: and cos, linked in whole when any of its symbols is needed: a last-bit change of every node normal)
+LIBM = ("sin", "cos", "acos", "exp", "log", "pow", "hypot")
+
+
+def test_linux_binaries_take_their_math_functions_from_the_c_library(fmu_path, fmu3, tmp_path):
+    if shutil.which("objdump") is None:
+        pytest.skip("needs objdump (Debian: binutils)")
+    for fmu in (fmu_path, fmu3):
+        with zipfile.ZipFile(fmu) as z:
+            for name in z.namelist():
+                if name.startswith("binaries/") and name.endswith(".so") and "linux" in name:
+                    z.extract(name, tmp_path / Path(fmu).stem)
+                    out = subprocess.run(["objdump", "-T", str(tmp_path / Path(fmu).stem / name)],
+                                         capture_output=True, text=True, check=True).stdout
+                    imported = set(re.findall(r"\*UND\*\s+\S+\s+\(?GLIBC_[0-9.]+\)?\s+(\w+)", out))
+                    assert set(LIBM) <= imported, (name, sorted(set(LIBM) - imported))
+
+
 def _host(tmp_path: Path, target: str) -> Path:
     zig = find_zig()
     assert zig is not None

@@ -68,6 +68,7 @@ int hw_accumulator_init(hw_accumulator *a, const hw_params *p, double cycles_per
     s->cycle_mode = strcmp(p->cycle_mode, "master") == 0 ? HW_MODE_MASTER
                     : strcmp(p->cycle_mode, "load") == 0 ? HW_MODE_LOAD
                                                          : HW_MODE_PERIOD;
+    s->pow_path = hw_pow_path(0);
     size_t n = (size_t)s->mesh.n;
     s->rim_band = zalloc(n, 1);
     a->cycle.integrals = zalloc(6 * n, sizeof(double));
@@ -83,9 +84,12 @@ int hw_accumulator_init(hw_accumulator *a, const hw_params *p, double cycles_per
     run->last_touched = zalloc(n, 1);
     a->scratch = zalloc(n, sizeof(double));
     a->scratch2 = zalloc((5 + (size_t)HW_N_LAWS) * n, sizeof(double));
+    a->nodes.index = zalloc(n, sizeof(int));
+    a->nodes.shape = zalloc(n, sizeof(double));
+    a->nodes.p = zalloc(n, sizeof(double));
     if (!s->rim_band || !a->cycle.integrals || !a->cycle.touched || !run->wear_depth || !run->geometry_depth ||
         !run->creep_depth || !run->last_cs || !run->last_p_mean || !run->last_sliding || !run->last_pv ||
-        !run->last_touched || !a->scratch || !a->scratch2) {
+        !run->last_touched || !a->scratch || !a->scratch2 || !a->nodes.index || !a->nodes.shape || !a->nodes.p) {
         hw_accumulator_free(a);
         snprintf(err, HW_MSG, "mesh_resolution: not enough memory for a model of %zu nodes", n);
         return -1;
@@ -116,6 +120,9 @@ void hw_accumulator_free(hw_accumulator *a) {
     free(run->last_touched);
     free(a->scratch);
     free(a->scratch2);
+    free(a->nodes.index);
+    free(a->nodes.shape);
+    free(a->nodes.p);
     memset(a, 0, sizeof *a);
 }
 

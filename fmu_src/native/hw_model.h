@@ -92,10 +92,21 @@ int hw_law_evaluate(int law, const double *cs, const double *p, double ra, int n
 
 /* ---------------------------------------------------------------- kernels (kernels.c) */
 enum { HW_WEIGHT_SIMPLIFIED, HW_WEIGHT_PRESSURE, HW_WEIGHT_FRICTION };
+/* the nodes a step loads, in node order: index, the pressure's shape and the pressure [Pa]; n of them */
+typedef struct {
+    int n;
+    int *index;
+    double *shape, *p;
+} hw_contact_nodes;
 void hw_step_matrix(const double u[3], const double omega[3], const double g[3], double r, double y[27]);
-double hw_integrate_kernel(const hw_mesh *m, const double y[27], int shape, double p_max, double cos_max,
-                           double s2max, double exponent, int loaded, int weighting, int relative, double friction,
-                           double h, const double *field_p, double *integrals, unsigned char *touched,
+int hw_pow_path(int want);
+void hw_pow_shape_path(const double *base, int n, double e, double *out, int path);   /* out may be base */
+void hw_patch_nodes(const hw_mesh *m, const double u[3], int shape, double cos_max, double s2max, double exponent,
+                    int pow_path, hw_contact_nodes *out);
+void hw_nodes_pressure(hw_contact_nodes *cn, int shape, double p_max, double cos_max);
+void hw_field_nodes(const double *field_p, int n, hw_contact_nodes *out);
+double hw_integrate_kernel(const hw_mesh *m, const double y[27], const hw_contact_nodes *cn, int weighting,
+                           int relative, double friction, double h, double *integrals, unsigned char *touched,
                            double carried[3]);
 double hw_cross_shear(double m11, double m12, double m22);
 
@@ -141,6 +152,7 @@ typedef struct {
     double pole[3];
     int weighting, relative, nominal, rescale;
     int cycle_mode;             /* HW_MODE_PERIOD, HW_MODE_MASTER, HW_MODE_LOAD */
+    int pow_path;               /* the copy of the vector pow this processor runs (hw_pow_path) */
     unsigned char *rim_band;
 } hw_setup;
 
@@ -149,6 +161,7 @@ typedef struct {
     int has_rim_cut;
     hw_patch patch;
     double *field_p;            /* a field model's nodal pressure, else NULL */
+    const hw_contact_nodes *nodes;   /* the nodes the step loads, their pressure (the accumulator's) */
 } hw_step_plan;
 
 typedef void (*hw_notice_fn)(void *env, const char *text);
@@ -168,6 +181,7 @@ typedef struct {
     hw_run_state run;
     double *scratch;            /* n: field pressure */
     double *scratch2;           /* n: per-node work */
+    hw_contact_nodes nodes;     /* the step's loaded nodes (work space: not part of a saved state) */
     hw_notice_fn notice;
     void *notice_env;
     hw_cycle_report closed;     /* the last cycle end's report (library.c reads it) */
@@ -177,8 +191,8 @@ typedef struct {
 int hw_validate_step(double dt, const double load[3], const double omega[3], char *err);
 int hw_plan_step(hw_accumulator *a, double dt, const double lv[3], const double wv[3], double f, hw_patch patch,
                  hw_step_plan *plan, char *err);
-void hw_rim_rule(const hw_setup *s, hw_patch *patch, const double u[3], double f, double from_pole,
-                 double *rim_cut, int *has_rim_cut);
+void hw_rim_rule(const hw_setup *s, const hw_contact_nodes *nodes, hw_patch *patch, const double u[3], double f,
+                 double from_pole, double *rim_cut, int *has_rim_cut);
 double hw_integrate(hw_accumulator *a, double h, const hw_step_plan *plan, double carried[3]);
 void hw_record_step(hw_accumulator *a, const hw_step_plan *plan, double area, const double carried[3],
                     double time_in_step, int *edge, int *extrapolated);

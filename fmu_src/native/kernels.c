@@ -1,7 +1,14 @@
 /* The per-step pass over the cup nodes and the cross-shear closed form: hipwear.model.kernels
- * (_numba_integrate_py, the same arithmetic), hipwear.model.kinematics.step_matrix and
- * hipwear.model.cross_shear. */
+ * (_numba_integrate_py, the same arithmetic node by node), hipwear.model.kinematics.step_matrix and
+ * hipwear.model.cross_shear.
+ *
+ * The pass is cut in two, as the Python core's numpy path is: the nodes a step loads and their
+ * pressure (hw_patch_nodes, hw_nodes_pressure; once a step, shared by the rim rule and every sub-step),
+ * then the rates of those nodes alone (hw_integrate_kernel). The power-law pressure's pow runs over
+ * the loaded nodes side by side (hw_pow_shape_path); every other operation is the Python core's, in its
+ * order, and the sums over nodes run in node order. */
 #include <math.h>
+#include <string.h>
 
 #include "hw_model.h"
 
@@ -17,51 +24,180 @@ void hw_step_matrix(const double u[3], const double omega[3], const double g[3],
     }
 }
 
-/* Add h * rates to integrals (6 x n) in place; return the contact area [m^2]; carried = the
- * pressure's resultant [N]. field_p: a field model's nodal pressure (else the patch's shape). */
-double hw_integrate_kernel(const hw_mesh *m, const double y[27], int shape, double p_max, double cos_max,
-                           double s2max, double exponent, int loaded, int weighting, int relative, double friction,
-                           double h, const double *field_p, double *integrals, unsigned char *touched,
+/* ---- b^e for many b at once (the power-law pressure's shape): exp(e log b) with the logarithm by
+ * atanh's series on [sqrt(1/2), sqrt(2)) and the exponential by Taylor's series on |x| <= ln 2 / 2,
+ * ln 2 split in two so that k ln 2 is exact (hw_pow.h). Every operation is IEEE double arithmetic
+ * without fused multiply-add, four values a vector and four vectors at a time, so that the bits are
+ * the same on every platform and every vector width (x86_64 runs the AVX2 copy where the processor
+ * has it, the baseline's elsewhere). Relative error against the C library's pow: at most
+ * 1e-15 (1 + |e ln b|), a few 1e-15 (tests/test_native_core.py); a value whose |e ln b| > HW_POW_RANGE,
+ * whose b is not in [2^-1000, 1], or that is not finite, is computed by the C library's pow instead;
+ * exponents 1 and 1/2 (the elastic foundation's and Hertz's) are exact. Compilers without GNU C's
+ * vector extensions (MSVC) use the C library's pow for every value. */
+#define HW_POW_RANGE 40.0
+#define HW_POW_BLOCK 16
+static const double LN2_HI = 0x1.62e42fefa3800p-1, LN2_LO = 0x1.ef35793c7673p-45;
+
+#if defined(__GNUC__) || defined(__clang__)
+typedef double hw_vd __attribute__((vector_size(32)));
+typedef long long hw_vl __attribute__((vector_size(32)));
+#define HW_SEL(m, a, b) ((hw_vd)(((m) & (hw_vl)(a)) | (~(m) & (hw_vl)(b))))
+#define HW_EACH _Pragma("GCC unroll 4") for (int u = 0; u < HW_POW_BLOCK / 4; u++)
+
+#define HW_POW_BLOCK_FN pow_block_baseline
+#include "hw_pow.h"
+#undef HW_POW_BLOCK_FN
+
+#if defined(__x86_64__) && (defined(__clang__) || __GNUC__ >= 8)
+#define HW_POW_AVX2 1
+#include <cpuid.h>
+#if defined(__clang__)
+#pragma clang attribute push(__attribute__((target("avx2"))), apply_to = function)
+#else
+#pragma GCC push_options
+#pragma GCC target("avx2")
+#endif
+#define HW_POW_BLOCK_FN pow_block_avx2
+#include "hw_pow.h"
+#undef HW_POW_BLOCK_FN
+#if defined(__clang__)
+#pragma clang attribute pop
+#else
+#pragma GCC pop_options
+#endif
+#endif
+
+#if defined(HW_POW_AVX2)
+/* whether the processor and the operating system run AVX2 (cpuid's feature bits and the OS's saved
+ * vector state, xgetbv); asked of the processor itself, not of a compiler's run-time library */
+static int has_avx2(void) {
+    unsigned a, b, c, d, lo, hi;
+    if (!__get_cpuid(1, &a, &b, &c, &d) || !(c & (1u << 27)) || !(c & (1u << 28))) return 0;   /* OSXSAVE, AVX */
+    __asm__ volatile("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
+    if ((lo & 6u) != 6u || __get_cpuid_max(0, NULL) < 7) return 0;   /* the OS saves the XMM and YMM state */
+    __cpuid_count(7, 0, a, b, c, d);
+    return (b >> 5) & 1u;
+}
+#endif
+
+/* which copy runs: want 0 the processor's best, 1 the baseline, 2 AVX2; returns the copy (0: the one
+ * asked for is not here). Asked once an accumulator (hw_setup.pow_path): cpuid is slow in a VM. */
+int hw_pow_path(int want) {
+#if defined(HW_POW_AVX2)
+    int avx2 = want != 1 && has_avx2();
+#else
+    int avx2 = 0;
+#endif
+    if (want == 1) return 1;
+    if (want == 2) return avx2 ? 2 : 0;
+    return avx2 ? 2 : 1;
+}
+
+void hw_pow_shape_path(const double *base, int n, double e, double *out, int path) {
+    double pad[HW_POW_BLOCK], res[HW_POW_BLOCK];
+    long long flag[HW_POW_BLOCK];
+    if (e == 1.0 || e == 0.5) {   /* exact, as numpy's power takes them */
+        for (int j = 0; j < n; j++) out[j] = e == 1.0 ? base[j] : sqrt(base[j]);
+        return;
+    }
+    for (int j = 0; j < n; j += HW_POW_BLOCK) {
+        int len = n - j < HW_POW_BLOCK ? n - j : HW_POW_BLOCK;
+        const double *in = base + j;
+        if (len < HW_POW_BLOCK) {
+            for (int t = 0; t < HW_POW_BLOCK; t++) pad[t] = t < len ? base[j + t] : 1.0;
+            in = pad;
+        }
+#if defined(HW_POW_AVX2)
+        int bad = path == 2 ? pow_block_avx2(in, e, res, flag) : pow_block_baseline(in, e, res, flag);
+#else
+        int bad = pow_block_baseline(in, e, res, flag);
+#endif
+        for (int t = 0; t < len; t++) out[j + t] = bad && flag[t] ? pow(base[j + t], e) : res[t];
+    }
+}
+#else
+int hw_pow_path(int want) { return want == 2 ? 0 : 1; }
+void hw_pow_shape_path(const double *base, int n, double e, double *out, int path) {
+    for (int j = 0; j < n; j++) out[j] = pow(base[j], e);
+}
+#endif
+
+/* The nodes an analytic patch loads (cos psi > cos psi_max about u, and for the power law a base
+ * 1 - sin^2 psi / sin^2 psi_max above 0), in node order, with the shape of their pressure: base^exponent
+ * (power law), or cos psi - cos psi_max (linear); hw_nodes_pressure turns it into pressure. */
+void hw_patch_nodes(const hw_mesh *m, const double u[3], int shape, double cos_max, double s2max, double exponent,
+                    int pow_path, hw_contact_nodes *out) {
+    int k = 0;
+    for (int i = 0; i < m->n; i++) {
+        const double *nn = m->normal + 3 * i;
+        double c = nn[0] * u[0] + nn[1] * u[1] + nn[2] * u[2];
+        if (!(c > cos_max)) continue;
+        double base = shape == HW_SHAPE_POWER ? 1.0 - (1.0 - c * c) / s2max : c - cos_max;
+        if (shape == HW_SHAPE_POWER && !(base > 0.0)) continue;
+        out->index[k] = i;
+        out->shape[k] = base;
+        k++;
+    }
+    out->n = k;
+    if (shape == HW_SHAPE_POWER) hw_pow_shape_path(out->shape, k, exponent, out->shape, pow_path);
+}
+
+/* the loaded nodes' pressure [Pa] for the patch's p_max: base.power_law_pressure, base.linear_pressure */
+void hw_nodes_pressure(hw_contact_nodes *cn, int shape, double p_max, double cos_max) {
+    for (int j = 0; j < cn->n; j++)
+        cn->p[j] = shape == HW_SHAPE_POWER ? p_max * cn->shape[j] : p_max * cn->shape[j] / (1.0 - cos_max);
+}
+
+/* the nodes a field model loads (p > 0), in node order */
+void hw_field_nodes(const double *field_p, int n, hw_contact_nodes *out) {
+    int k = 0;
+    for (int i = 0; i < n; i++)
+        if (field_p[i] > 0.0) {
+            out->index[k] = i;
+            out->p[k] = field_p[i];
+            k++;
+        }
+    out->n = k;
+}
+
+/* one node's rates, h times, into integrals (6 x n): kernels._numba_integrate_py's body */
+static inline void node_rates(const double *b, const double y[27], double p, int weighting, int relative,
+                              double friction, double h, int i, int n, double *integrals) {
+    double v1 = b[3] * y[3 * 3 + 1], v2 = b[3] * y[3 * 3 + 2];
+    for (int k = 4; k < 9; k++) {   /* hipwear.model.kernels.step_columns' order */
+        v1 += b[k] * y[k * 3 + 1];
+        v2 += b[k] * y[k * 3 + 2];
+    }
+    int in_contact = p > 0.0;
+    double speed = sqrt(v1 * v1 + v2 * v2);
+    double w;
+    if (weighting == HW_WEIGHT_SIMPLIFIED) w = (relative || in_contact) ? 1.0 : 0.0;
+    else if (weighting == HW_WEIGHT_PRESSURE) w = p;
+    else w = friction * p;
+    double inv = speed > 0.0 ? w / speed : 0.0;
+    integrals[i] += h * (p * speed);
+    if (in_contact) integrals[n + i] += h * speed;
+    integrals[2 * n + i] += h * p;
+    double iv1 = inv * v1;
+    integrals[3 * n + i] += h * (iv1 * v1);
+    integrals[4 * n + i] += h * (iv1 * v2);
+    integrals[5 * n + i] += h * (inv * v2 * v2);
+}
+
+/* Add h * rates to integrals (6 x n) in place for the loaded nodes cn (every node where the
+ * cross-shear is relative: sliding counts out of contact too); return the contact area [m^2];
+ * carried = the pressure's resultant [N], summed in node order. */
+double hw_integrate_kernel(const hw_mesh *m, const double y[27], const hw_contact_nodes *cn, int weighting,
+                           int relative, double friction, double h, double *integrals, unsigned char *touched,
                            double carried[3]) {
-    int n = m->n;
+    int n = m->n, visits = relative ? n : cn->n;
     double total_area = 0.0, cx = 0.0, cy = 0.0, cz = 0.0;
-    double *ia = integrals, *is = integrals + n, *ip = integrals + 2 * n;
-    double *i11 = integrals + 3 * n, *i12 = integrals + 4 * n, *i22 = integrals + 5 * n;
-    for (int i = 0; i < n; i++) {
-        const double *b = m->basis + 9 * i;
-        int inside;
+    for (int v = 0, j = 0; v < visits; v++) {
+        int i = relative ? v : cn->index[v];
         double p = 0.0;
-        if (field_p) {
-            p = field_p[i];
-            inside = p > 0.0;
-        } else {
-            double c = b[0] * y[0] + b[1] * y[3] + b[2] * y[6];
-            inside = loaded && c > cos_max;
-            if (inside) {
-                if (shape == HW_SHAPE_POWER) {
-                    double base = 1.0 - (1.0 - c * c) / s2max;
-                    if (base > 0.0) p = p_max * pow(base, exponent);
-                } else {
-                    p = p_max * (c - cos_max) / (1.0 - cos_max);
-                }
-            }
-        }
-        if (!inside && !relative) continue;
-        double v1 = b[3] * y[3 * 3 + 1], v2 = b[3] * y[3 * 3 + 2];
-        for (int k = 4; k < 9; k++) {   /* hipwear.model.kernels.step_columns' order */
-            v1 += b[k] * y[k * 3 + 1];
-            v2 += b[k] * y[k * 3 + 2];
-        }
-        int in_contact = p > 0.0;
-        double speed = sqrt(v1 * v1 + v2 * v2);
-        double w;
-        if (weighting == HW_WEIGHT_SIMPLIFIED) w = (relative || in_contact) ? 1.0 : 0.0;
-        else if (weighting == HW_WEIGHT_PRESSURE) w = p;
-        else w = friction * p;
-        double inv = speed > 0.0 ? w / speed : 0.0;
-        ia[i] += h * (p * speed);
-        if (in_contact) {
-            is[i] += h * speed;
+        if (j < cn->n && cn->index[j] == i) p = cn->p[j++];
+        node_rates(m->basis + 9 * i, y, p, weighting, relative, friction, h, i, n, integrals);
+        if (p > 0.0) {
             touched[i] = 1;
             double a = m->area[i];
             const double *nn = m->normal + 3 * i;
@@ -70,11 +206,6 @@ double hw_integrate_kernel(const hw_mesh *m, const double y[27], int shape, doub
             cy += p * a * nn[1];
             cz += p * a * nn[2];
         }
-        ip[i] += h * p;
-        double iv1 = inv * v1;
-        i11[i] += h * (iv1 * v1);
-        i12[i] += h * (iv1 * v2);
-        i22[i] += h * (inv * v2 * v2);
     }
     carried[0] = cx;
     carried[1] = cy;

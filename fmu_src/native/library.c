@@ -36,7 +36,7 @@ static void lib_notice(void *env, const char *text) {
 }
 
 /* the interface's own version: the Python side refuses a library of another layout */
-HW_LIB_API int hw_lib_abi(void) { return 1; }
+HW_LIB_API int hw_lib_abi(void) { return 2; }
 HW_LIB_API int hw_lib_laws(void) { return HW_N_LAWS; }
 HW_LIB_API int hw_lib_variables(void) { return HW_N_VARIABLES; }
 
@@ -111,3 +111,12 @@ HW_LIB_API void hw_lib_maps(const hw_lib *l, double *wear, double *cycle_depth, 
 
 /* the k-th notice said so far (NULL past the last) */
 HW_LIB_API const char *hw_lib_note(const hw_lib *l, int k) { return k >= 0 && k < l->n_notes ? l->notes[k] : NULL; }
+
+/* base^e for n bases as the core's pressure computes it (hw_pow_shape_path) by the copy `path` asks for (0 the
+ * processor's best, 1 the baseline's, 2 AVX2); returns the copy that ran, 0 where the one asked for is not
+ * here (nothing computed). For the tests, which hold it to numpy's power and the copies to each other. */
+HW_LIB_API int hw_lib_pow(int n, const double *base, double e, double *out, int path) {
+    int ran = hw_pow_path(path);
+    if (ran) hw_pow_shape_path(base, n, e, out, ran);
+    return ran;
+}

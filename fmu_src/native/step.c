@@ -84,28 +84,37 @@ int hw_plan_step(hw_accumulator *a, double dt, const double lv[3], const double 
     plan->from_pole = 0.0;
     plan->has_rim_cut = 0;
     plan->rim_cut = 0.0;
-    if (f > 0.0 && !plan->field_p) {
-        double c = dot3(u, s->pole);
+    hw_contact_nodes *nodes = &a->nodes;
+    nodes->n = 0;
+    if (f > 0.0 && plan->field_p) {
+        hw_field_nodes(plan->field_p, s->mesh.n, nodes);
+    } else if (f > 0.0) {
+        double c = dot3(u, s->pole), cos_max = cos(patch.psi_max), s2 = pow(sin(patch.psi_max), 2.0);
+        hw_patch_nodes(&s->mesh, u, s->contact.shape, cos_max, s2 > 0.0 ? s2 : 1.0, patch.exponent, s->pow_path,
+                       nodes);
         plan->from_pole = acos(c < -1.0 ? -1.0 : (c > 1.0 ? 1.0 : c));
-        hw_rim_rule(s, &patch, u, f, plan->from_pole, &plan->rim_cut, &plan->has_rim_cut);
+        hw_rim_rule(s, nodes, &patch, u, f, plan->from_pole, &plan->rim_cut, &plan->has_rim_cut);
+        hw_nodes_pressure(nodes, s->contact.shape, patch.p_max, cos_max);
     }
     plan->patch = patch;
+    plan->nodes = &a->nodes;
     return 0;
 }
 
-/* step.rim_rule: a patch cut at the rim scaled to carry |L| along u (rim_pressure = "rescale") */
-void hw_rim_rule(const hw_setup *s, hw_patch *patch, const double u[3], double f, double from_pole,
-                 double *rim_cut, int *has_rim_cut) {
+/* step.rim_rule: a patch cut at the rim scaled to carry |L| along u (rim_pressure = "rescale"); nodes: the
+ * patch's loaded nodes and the shape of their pressure (hw_patch_nodes) */
+void hw_rim_rule(const hw_setup *s, const hw_contact_nodes *nodes, hw_patch *patch, const double u[3], double f,
+                 double from_pole, double *rim_cut, int *has_rim_cut) {
     const hw_mesh *m = &s->mesh;
     *has_rim_cut = 0;
     if (!s->rescale) return;
     if (from_pole + patch->psi_max <= m->coverage || from_pole > m->coverage) return;
-    double cx = 0.0, cy = 0.0, cz = 0.0;
-    hw_pressure_shape q;
-    hw_pressure_prepare(&s->contact, patch, &q);
-    for (int i = 0; i < m->n; i++) {
+    double cx = 0.0, cy = 0.0, cz = 0.0, cos_max = cos(patch->psi_max);
+    for (int j = 0; j < nodes->n; j++) {
+        int i = nodes->index[j];
         const double *nn = m->normal + 3 * i;
-        double p = hw_pressure_of(&q, dot3(nn, u));
+        double w = nodes->shape[j];
+        double p = s->contact.shape == HW_SHAPE_POWER ? patch->p_max * w : patch->p_max * w / (1.0 - cos_max);
         double pa = p * m->area[i];
         cx += pa * nn[0];
         cy += pa * nn[1];
@@ -121,12 +130,8 @@ void hw_rim_rule(const hw_setup *s, hw_patch *patch, const double u[3], double f
 /* step.integrate: h times the step's rates into the running cycle; returns the contact area */
 double hw_integrate(hw_accumulator *a, double h, const hw_step_plan *plan, double carried[3]) {
     hw_setup *s = &a->setup;
-    const hw_patch *pt = &plan->patch;
-    double s2 = pow(sin(pt->psi_max), 2.0);
-    return hw_integrate_kernel(&s->mesh, plan->y, s->contact.shape, pt->p_max, cos(pt->psi_max),
-                               s2 > 0.0 ? s2 : 1.0, pt->exponent, plan->f > 0.0, s->weighting, s->relative,
-                               s->params.friction_coefficient, h, plan->field_p, a->cycle.integrals, a->cycle.touched,
-                               carried);
+    return hw_integrate_kernel(&s->mesh, plan->y, plan->nodes, s->weighting, s->relative,
+                               s->params.friction_coefficient, h, a->cycle.integrals, a->cycle.touched, carried);
 }
 
 static void notice(hw_accumulator *a, const char *text) {

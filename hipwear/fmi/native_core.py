@@ -35,7 +35,7 @@ from ..model.parameters import Parameters
 from ..model.simulation import set_native_core
 
 #: the interface version library.c states (hw_lib_abi)
-ABI = 1
+ABI = 2
 TRACE, REPORT, MSG = 10, 5, 1024
 
 _LIB: ctypes.CDLL | None = None
@@ -78,6 +78,8 @@ def _declare(h: ctypes.CDLL) -> None:
     h.hw_lib_maps.argtypes = [p, dp, dp, dp, dp, dp, dp, ctypes.POINTER(ctypes.c_ubyte), dp, dp]
     h.hw_lib_note.restype = c
     h.hw_lib_note.argtypes = [p, i]
+    h.hw_lib_pow.restype = i
+    h.hw_lib_pow.argtypes = [i, dp, d, dp, i]
 
 
 def library() -> ctypes.CDLL | None:
