@@ -68,7 +68,7 @@ int hw_accumulator_init(hw_accumulator *a, const hw_params *p, double cycles_per
     s->cycle_mode = strcmp(p->cycle_mode, "master") == 0 ? HW_MODE_MASTER
                     : strcmp(p->cycle_mode, "load") == 0 ? HW_MODE_LOAD
                                                          : HW_MODE_PERIOD;
-    s->pow_path = hw_pow_path(0);
+    s->vector_path = hw_vector_path(0);
     size_t n = (size_t)s->mesh.n;
     s->rim_band = zalloc(n, 1);
     a->cycle.integrals = zalloc(6 * n, sizeof(double));

@@ -99,6 +99,7 @@ void refresh(hw_instance *in, const hw_step_state *st) {
         int n = a->setup.mesh.n;
         hw_penetration(a->run.wear_depth + (size_t)a->setup.geometry * n, a->run.creep_depth, n,
                        &in->r[VR_penetration_total], &in->r[VR_penetration_creep]);
+        in->b[VR_worn_through] = hw_worn_through(a, in->wear_law);
         in->out_cycles = a->run.cycles_completed;
     }
     in->r[VR_last_cycle_duration] = a->run.last_cycle_duration;
@@ -108,7 +109,6 @@ void refresh(hw_instance *in, const hw_step_state *st) {
     in->r[VR_contact_area] = st->contact_area;
     in->b[VR_cycles_completed] = (int)(a->run.cycles_completed > 2147483647 ? 2147483647 : a->run.cycles_completed);
     in->b[VR_edge_loading] = st->edge_loading;
-    in->b[VR_worn_through] = hw_worn_through(a, in->wear_law);
 }
 
 void log_notice(void *env, const char *text) { logf_((hw_instance *)env, fmi2Warning, "%s", text); }

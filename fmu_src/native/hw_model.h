@@ -39,7 +39,7 @@ typedef struct {
     double *area;        /* n [m^2] */
     double *theta;       /* n, polar angle from the pole [rad] */
     double *phi;         /* n, azimuth [rad] */
-    double *basis;       /* n x 9: normal, tangent1, tangent2 */
+    double *basis;       /* 9 x n, a row a component: normal, tangent1, tangent2 (row k of node i: basis[k n + i]) */
 } hw_mesh;
 
 void hw_cup_pole(double anteversion, double inclination, int right, double out[3]);
@@ -99,15 +99,15 @@ typedef struct {
     double *shape, *p;
 } hw_contact_nodes;
 void hw_step_matrix(const double u[3], const double omega[3], const double g[3], double r, double y[27]);
-int hw_pow_path(int want);
+int hw_vector_path(int want);
 void hw_pow_shape_path(const double *base, int n, double e, double *out, int path);   /* out may be base */
 void hw_patch_nodes(const hw_mesh *m, const double u[3], int shape, double cos_max, double s2max, double exponent,
-                    int pow_path, hw_contact_nodes *out);
+                    int path, hw_contact_nodes *out);
 void hw_nodes_pressure(hw_contact_nodes *cn, int shape, double p_max, double cos_max);
 void hw_field_nodes(const double *field_p, int n, hw_contact_nodes *out);
 double hw_integrate_kernel(const hw_mesh *m, const double y[27], const hw_contact_nodes *cn, int weighting,
-                           int relative, double friction, double h, double *integrals, unsigned char *touched,
-                           double carried[3]);
+                           int relative, double friction, double h, int path, double *integrals,
+                           unsigned char *touched, double carried[3]);
 double hw_cross_shear(double m11, double m12, double m22);
 
 /* ---------------------------------------------------------------- state (mirrors hipwear.model.state) */
@@ -152,7 +152,7 @@ typedef struct {
     double pole[3];
     int weighting, relative, nominal, rescale;
     int cycle_mode;             /* HW_MODE_PERIOD, HW_MODE_MASTER, HW_MODE_LOAD */
-    int pow_path;               /* the copy of the vector pow this processor runs (hw_pow_path) */
+    int vector_path;            /* the copy of the vector blocks this processor runs (hw_vector_path) */
     unsigned char *rim_band;
 } hw_setup;
 

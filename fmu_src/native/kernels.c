@@ -4,9 +4,12 @@
  *
  * The pass is cut in two, as the Python core's numpy path is: the nodes a step loads and their
  * pressure (hw_patch_nodes, hw_nodes_pressure; once a step, shared by the rim rule and every sub-step),
- * then the rates of those nodes alone (hw_integrate_kernel). The power-law pressure's pow runs over
- * the loaded nodes side by side (hw_pow_shape_path); every other operation is the Python core's, in its
- * order, and the sums over nodes run in node order. */
+ * then the rates of those nodes alone (hw_integrate_kernel). Both run four nodes a vector where they
+ * can (hw_vector.h: the scan for loaded nodes, the rates of four neighbours, the power-law pressure's
+ * pow), the mesh's basis stored a row a component for it; each lane does the scalar code's operations
+ * in its order, so the vectors change no bit. The pow is the core's own (below, within a few 1e-15 of
+ * the C library's); every other operation is the Python core's, in its order, and the sums over nodes
+ * run in node order. */
 #include <math.h>
 #include <string.h>
 
@@ -26,7 +29,7 @@ void hw_step_matrix(const double u[3], const double omega[3], const double g[3],
 
 /* ---- b^e for many b at once (the power-law pressure's shape): exp(e log b) with the logarithm by
  * atanh's series on [sqrt(1/2), sqrt(2)) and the exponential by Taylor's series on |x| <= ln 2 / 2,
- * ln 2 split in two so that k ln 2 is exact (hw_pow.h). Every operation is IEEE double arithmetic
+ * ln 2 split in two so that k ln 2 is exact (hw_vector.h). Every operation is IEEE double arithmetic
  * without fused multiply-add, four values a vector and four vectors at a time, so that the bits are
  * the same on every platform and every vector width (x86_64 runs the AVX2 copy where the processor
  * has it, the baseline's elsewhere). Relative error against the C library's pow: at most
@@ -41,15 +44,30 @@ static const double LN2_HI = 0x1.62e42fefa3800p-1, LN2_LO = 0x1.ef35793c7673p-45
 #if defined(__GNUC__) || defined(__clang__)
 typedef double hw_vd __attribute__((vector_size(32)));
 typedef long long hw_vl __attribute__((vector_size(32)));
+typedef double hw_vdu __attribute__((vector_size(32), aligned(8), may_alias));   /* at any double's address */
+typedef long long hw_vlu __attribute__((vector_size(32), aligned(8), may_alias));
+#define HW_LOAD(p) (*(const hw_vdu *)(p))
+#define HW_STORE(p, v) (*(hw_vdu *)(p) = (v))
 #define HW_SEL(m, a, b) ((hw_vd)(((m) & (hw_vl)(a)) | (~(m) & (hw_vl)(b))))
 #define HW_EACH _Pragma("GCC unroll 4") for (int u = 0; u < HW_POW_BLOCK / 4; u++)
+#define HW_VECTORS 1
 
-#define HW_POW_BLOCK_FN pow_block_baseline
-#include "hw_pow.h"
-#undef HW_POW_BLOCK_FN
+#if defined(__has_builtin)
+#if __has_builtin(__builtin_elementwise_sqrt)
+#define HW_ELEMENTWISE_SQRT 1   /* clang's vector sqrt, correctly rounded lane by lane */
+#endif
+#endif
+#if defined(HW_ELEMENTWISE_SQRT)
+#define HW_VSQRT(out, x) ((out) = __builtin_elementwise_sqrt(x))
+#else
+#define HW_VSQRT(out, x) do { for (int t_ = 0; t_ < 4; t_++) (out)[t_] = sqrt((x)[t_]); } while (0)   /* lane by lane */
+#endif
+#define HW_VEC(name) name##_baseline
+#include "hw_vector.h"
+#undef HW_VEC
 
 #if defined(__x86_64__) && (defined(__clang__) || __GNUC__ >= 8)
-#define HW_POW_AVX2 1
+#define HW_AVX2 1
 #include <cpuid.h>
 #if defined(__clang__)
 #pragma clang attribute push(__attribute__((target("avx2"))), apply_to = function)
@@ -57,17 +75,19 @@ typedef long long hw_vl __attribute__((vector_size(32)));
 #pragma GCC push_options
 #pragma GCC target("avx2")
 #endif
-#define HW_POW_BLOCK_FN pow_block_avx2
-#include "hw_pow.h"
-#undef HW_POW_BLOCK_FN
+#define HW_VEC(name) name##_avx2
+#if !defined(HW_ELEMENTWISE_SQRT)
+#undef HW_VSQRT
+#define HW_VSQRT(out, x) ((out) = (hw_vd)__builtin_ia32_sqrtpd256(x))   /* GCC's vsqrtpd */
+#endif
+#include "hw_vector.h"
+#undef HW_VEC
 #if defined(__clang__)
 #pragma clang attribute pop
 #else
 #pragma GCC pop_options
 #endif
-#endif
 
-#if defined(HW_POW_AVX2)
 /* whether the processor and the operating system run AVX2 (cpuid's feature bits and the OS's saved
  * vector state, xgetbv); asked of the processor itself, not of a compiler's run-time library */
 static int has_avx2(void) {
@@ -78,12 +98,17 @@ static int has_avx2(void) {
     __cpuid_count(7, 0, a, b, c, d);
     return (b >> 5) & 1u;
 }
+#define HW_PICK(path, name) ((path) == 2 ? name##_avx2 : name##_baseline)
+#else
+#define HW_PICK(path, name) name##_baseline
+#endif
 #endif
 
-/* which copy runs: want 0 the processor's best, 1 the baseline, 2 AVX2; returns the copy (0: the one
- * asked for is not here). Asked once an accumulator (hw_setup.pow_path): cpuid is slow in a VM. */
-int hw_pow_path(int want) {
-#if defined(HW_POW_AVX2)
+/* which copy of the vector blocks runs: want 0 the processor's best, 1 the baseline, 2 AVX2; returns the
+ * copy (0: the one asked for is not here; 1 with no vector blocks at all, the scalar code's). Asked once
+ * an accumulator (hw_setup.vector_path): cpuid is slow in a virtual machine. */
+int hw_vector_path(int want) {
+#if defined(HW_AVX2)
     int avx2 = want != 1 && has_avx2();
 #else
     int avx2 = 0;
@@ -94,12 +119,13 @@ int hw_pow_path(int want) {
 }
 
 void hw_pow_shape_path(const double *base, int n, double e, double *out, int path) {
-    double pad[HW_POW_BLOCK], res[HW_POW_BLOCK];
-    long long flag[HW_POW_BLOCK];
     if (e == 1.0 || e == 0.5) {   /* exact, as numpy's power takes them */
         for (int j = 0; j < n; j++) out[j] = e == 1.0 ? base[j] : sqrt(base[j]);
         return;
     }
+#if defined(HW_VECTORS)
+    double pad[HW_POW_BLOCK], res[HW_POW_BLOCK];
+    long long flag[HW_POW_BLOCK];
     for (int j = 0; j < n; j += HW_POW_BLOCK) {
         int len = n - j < HW_POW_BLOCK ? n - j : HW_POW_BLOCK;
         const double *in = base + j;
@@ -107,39 +133,45 @@ void hw_pow_shape_path(const double *base, int n, double e, double *out, int pat
             for (int t = 0; t < HW_POW_BLOCK; t++) pad[t] = t < len ? base[j + t] : 1.0;
             in = pad;
         }
-#if defined(HW_POW_AVX2)
-        int bad = path == 2 ? pow_block_avx2(in, e, res, flag) : pow_block_baseline(in, e, res, flag);
-#else
-        int bad = pow_block_baseline(in, e, res, flag);
-#endif
+        int bad = HW_PICK(path, pow_block)(in, e, res, flag);
         for (int t = 0; t < len; t++) out[j + t] = bad && flag[t] ? pow(base[j + t], e) : res[t];
     }
-}
 #else
-int hw_pow_path(int want) { return want == 2 ? 0 : 1; }
-void hw_pow_shape_path(const double *base, int n, double e, double *out, int path) {
     for (int j = 0; j < n; j++) out[j] = pow(base[j], e);
-}
 #endif
+}
+
+/* node i at cos psi = c from the load, loaded (c > cos psi_max): its place in the list and the base of its
+ * pressure's shape, unless the power law's base is not above 0; returns the nodes listed */
+static int add_node(hw_contact_nodes *out, int k, int i, double c, int shape, double cos_max, double s2max) {
+    double base = shape == HW_SHAPE_POWER ? 1.0 - (1.0 - c * c) / s2max : c - cos_max;
+    if (shape == HW_SHAPE_POWER && !(base > 0.0)) return k;
+    out->index[k] = i;
+    out->shape[k] = base;
+    return k + 1;
+}
 
 /* The nodes an analytic patch loads (cos psi > cos psi_max about u, and for the power law a base
  * 1 - sin^2 psi / sin^2 psi_max above 0), in node order, with the shape of their pressure: base^exponent
  * (power law), or cos psi - cos psi_max (linear); hw_nodes_pressure turns it into pressure. */
 void hw_patch_nodes(const hw_mesh *m, const double u[3], int shape, double cos_max, double s2max, double exponent,
-                    int pow_path, hw_contact_nodes *out) {
-    int k = 0;
-    for (int i = 0; i < m->n; i++) {
+                    int path, hw_contact_nodes *out) {
+    int k = 0, n = m->n, i = 0;
+    double c[4];
+#if defined(HW_VECTORS)
+    for (; i + 4 <= n; i += 4) {   /* four nodes at a time; most blocks hold none */
+        int in = HW_PICK(path, scan_block)(m->basis, n, i, u, cos_max, c);
+        for (int t = 0; in && t < 4; t++)
+            if (in & (1 << t)) k = add_node(out, k, i + t, c[t], shape, cos_max, s2max);
+    }
+#endif
+    for (; i < n; i++) {
         const double *nn = m->normal + 3 * i;
-        double c = nn[0] * u[0] + nn[1] * u[1] + nn[2] * u[2];
-        if (!(c > cos_max)) continue;
-        double base = shape == HW_SHAPE_POWER ? 1.0 - (1.0 - c * c) / s2max : c - cos_max;
-        if (shape == HW_SHAPE_POWER && !(base > 0.0)) continue;
-        out->index[k] = i;
-        out->shape[k] = base;
-        k++;
+        c[0] = nn[0] * u[0] + nn[1] * u[1] + nn[2] * u[2];
+        if (c[0] > cos_max) k = add_node(out, k, i, c[0], shape, cos_max, s2max);
     }
     out->n = k;
-    if (shape == HW_SHAPE_POWER) hw_pow_shape_path(out->shape, k, exponent, out->shape, pow_path);
+    if (shape == HW_SHAPE_POWER) hw_pow_shape_path(out->shape, k, exponent, out->shape, path);
 }
 
 /* the loaded nodes' pressure [Pa] for the patch's p_max: base.power_law_pressure, base.linear_pressure */
@@ -161,12 +193,13 @@ void hw_field_nodes(const double *field_p, int n, hw_contact_nodes *out) {
 }
 
 /* one node's rates, h times, into integrals (6 x n): kernels._numba_integrate_py's body */
-static inline void node_rates(const double *b, const double y[27], double p, int weighting, int relative,
+static inline void node_rates(const double *basis, const double y[27], double p, int weighting, int relative,
                               double friction, double h, int i, int n, double *integrals) {
-    double v1 = b[3] * y[3 * 3 + 1], v2 = b[3] * y[3 * 3 + 2];
+    const double *b = basis + i;   /* row k: b[k n] */
+    double v1 = b[3 * n] * y[3 * 3 + 1], v2 = b[3 * n] * y[3 * 3 + 2];
     for (int k = 4; k < 9; k++) {   /* hipwear.model.kernels.step_columns' order */
-        v1 += b[k] * y[k * 3 + 1];
-        v2 += b[k] * y[k * 3 + 2];
+        v1 += b[(size_t)k * n] * y[k * 3 + 1];
+        v2 += b[(size_t)k * n] * y[k * 3 + 2];
     }
     int in_contact = p > 0.0;
     double speed = sqrt(v1 * v1 + v2 * v2);
@@ -185,27 +218,43 @@ static inline void node_rates(const double *b, const double y[27], double p, int
 }
 
 /* Add h * rates to integrals (6 x n) in place for the loaded nodes cn (every node where the
- * cross-shear is relative: sliding counts out of contact too); return the contact area [m^2];
- * carried = the pressure's resultant [N], summed in node order. */
+ * cross-shear is relative: sliding counts out of contact too), four neighbouring nodes at a time where
+ * they are; return the contact area [m^2]; carried = the pressure's resultant [N], summed in node order. */
 double hw_integrate_kernel(const hw_mesh *m, const double y[27], const hw_contact_nodes *cn, int weighting,
-                           int relative, double friction, double h, double *integrals, unsigned char *touched,
-                           double carried[3]) {
-    int n = m->n, visits = relative ? n : cn->n;
-    double total_area = 0.0, cx = 0.0, cy = 0.0, cz = 0.0;
-    for (int v = 0, j = 0; v < visits; v++) {
-        int i = relative ? v : cn->index[v];
-        double p = 0.0;
-        if (j < cn->n && cn->index[j] == i) p = cn->p[j++];
-        node_rates(m->basis + 9 * i, y, p, weighting, relative, friction, h, i, n, integrals);
-        if (p > 0.0) {
-            touched[i] = 1;
-            double a = m->area[i];
-            const double *nn = m->normal + 3 * i;
-            total_area += a;
-            cx += p * a * nn[0];
-            cy += p * a * nn[1];
-            cz += p * a * nn[2];
+                           int relative, double friction, double h, int path, double *integrals,
+                           unsigned char *touched, double carried[3]) {
+    int n = m->n;
+    if (relative) {
+        for (int i = 0, j = 0; i < n; i++) {
+            double p = j < cn->n && cn->index[j] == i ? cn->p[j++] : 0.0;
+            node_rates(m->basis, y, p, weighting, 1, friction, h, i, n, integrals);
         }
+    } else {
+        for (int j = 0; j < cn->n;) {
+            int i = cn->index[j];
+#if defined(HW_VECTORS)
+            if (j + 4 <= cn->n && cn->index[j + 3] == i + 3) {   /* the list rises: i..i+3 */
+                HW_PICK(path, rates_block)(m->basis, n, i, y, cn->p + j, weighting, friction, h, integrals);
+                j += 4;
+                continue;
+            }
+#endif
+            node_rates(m->basis, y, cn->p[j], weighting, 0, friction, h, i, n, integrals);
+            j++;
+        }
+    }
+    double total_area = 0.0, cx = 0.0, cy = 0.0, cz = 0.0;
+    for (int j = 0; j < cn->n; j++) {
+        double p = cn->p[j];
+        if (!(p > 0.0)) continue;
+        int i = cn->index[j];
+        touched[i] = 1;
+        double a = m->area[i];
+        const double *nn = m->normal + 3 * i;
+        total_area += a;
+        cx += p * a * nn[0];
+        cy += p * a * nn[1];
+        cz += p * a * nn[2];
     }
     carried[0] = cx;
     carried[1] = cy;

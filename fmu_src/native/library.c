@@ -116,7 +116,7 @@ HW_LIB_API const char *hw_lib_note(const hw_lib *l, int k) { return k >= 0 && k 
  * processor's best, 1 the baseline's, 2 AVX2); returns the copy that ran, 0 where the one asked for is not
  * here (nothing computed). For the tests, which hold it to numpy's power and the copies to each other. */
 HW_LIB_API int hw_lib_pow(int n, const double *base, double e, double *out, int path) {
-    int ran = hw_pow_path(path);
+    int ran = hw_vector_path(path);
     if (ran) hw_pow_shape_path(base, n, e, out, ran);
     return ran;
 }

@@ -94,9 +94,9 @@ int hw_mesh_build(hw_mesh *m, double radius, double resolution, double anteversi
                 double a1 = t1[0] * f[r * 3 + 0] + t1[1] * f[r * 3 + 1] + t1[2] * f[r * 3 + 2];
                 double a2 = t2[0] * f[r * 3 + 0] + t2[1] * f[r * 3 + 1] + t2[2] * f[r * 3 + 2];
                 m->normal[i * 3 + r] = nr;
-                m->basis[i * 9 + r] = nr;
-                m->basis[i * 9 + 3 + r] = a1;
-                m->basis[i * 9 + 6 + r] = a2;
+                m->basis[r * n + i] = nr;
+                m->basis[(3 + r) * n + i] = a1;
+                m->basis[(6 + r) * n + i] = a2;
             }
         }
     }
