@@ -377,6 +377,20 @@ def bench_startup(rows, short):
 KERNEL_FLOPS, KERNEL_BYTES = 22, 113
 
 
+def copy_bandwidth(nbytes: int, repeat: int = 5) -> float:
+    """Copy bandwidth [B/s, read and write] for a working set of `nbytes`: copied again and again, so that
+    it stays in whichever cache level it fits (as the kernel's arrays do between steps)."""
+    n = max(1024, nbytes // 16)   # two buffers of nbytes / 2
+    a, b = np.ones(n), np.empty(n)
+    reps = max(1, int(2e8 // (2 * a.nbytes)))   # about 0.2 GB moved a timing
+
+    def copies():
+        for _ in range(reps):
+            np.copyto(b, a)
+    copies()
+    return reps * 2 * a.nbytes / best_of(copies, repeat)
+
+
 def machine_bound(short: bool) -> tuple[float, float, str]:
     """This run's memory bandwidth [B/s] (a large copy: read and write) and one core's floating-point
     rate [flop/s] (a matrix product on one BLAS thread where threadpoolctl can pin it), and how."""
@@ -410,8 +424,8 @@ def bench_core(rows, short):
     dts = np.full(len(t), act.period / len(t))
     bw, flops, how = machine_bound(short)
     bound = max(KERNEL_FLOPS / flops, KERNEL_BYTES / bw)
-    rows.append(("the machine's bound for the kernel (this run)", f"{bw / 1e9:.1f} GB/s copy, {flops / 1e9:.1f} "
-                 f"GFLOP/s ({how})", f"{1e9 * bound:.2f} ns per node-step",
+    rows.append(("the machine's bound for the kernel (this run; memory: a copy far larger than the caches)",
+                 f"{bw / 1e9:.1f} GB/s copy, {flops / 1e9:.1f} GFLOP/s ({how})", f"{1e9 * bound:.2f} ns per node-step",
                  f"{KERNEL_FLOPS} flops, {KERNEL_BYTES} B a node-step", ""))
     lib = native_core.library()
     with tempfile.TemporaryDirectory() as tmp:
@@ -460,20 +474,52 @@ def bench_core(rows, short):
                 if key in m:
                     cells.append(f"{name} {1e9 * m[key] / work:.1f}")
                     ratios.append(f"{key} {m[key] / ref:.2f}")
-            check = f"step loop / bound {m['loop'] / work / bound:.1f}" if "loop" in m else ""
+            cache_bw = copy_bandwidth(nodes * KERNEL_BYTES, 3 if short else 5)
+            near = max(KERNEL_FLOPS / flops, KERNEL_BYTES / cache_bw)   # the bound at this working set
+            check = (f"step loop / bound {m['loop'] / work / bound:.1f}; / the bound at its working set "
+                     f"({nodes * KERNEL_BYTES / 1e6:.1f} MB, {cache_bw / 1e9:.1f} GB/s: {1e9 * near:.2f} ns) "
+                     f"{m['loop'] / work / near:.1f}" if "loop" in m else "")
             rows.append((f"one ISO cycle, 100 steps, {deg:g} deg mesh ({nodes} nodes), CPU time", "; ".join(cells),
                          "ratio to simulate numba: " + ", ".join(ratios), check,
                          "simulate and FMU <= 0.35 numba; loop <= 3x bound at 1 deg"))
+    if lib is not None:
+        bench_threads(rows, short, lib, act, dts, loads, omegas)
 
 
-def _native_loop(lib, prm, dts, loads, omegas):
+def bench_threads(rows, short, lib, act, dts, loads, omegas):
+    """The native step loop of one ISO cycle on one thread and on two (wall and CPU time, interleaved), at
+    the mesh size where simulate takes two by default (hipwear.fmi.native_core.default_threads)."""
+    from hipwear.fmi import native_core
+    deg = 3.0 if short else 0.5
+    prm = hw.Parameters(mesh_resolution=math.radians(deg), cycle_period=act.period)
+    nodes = hw.CupMesh.for_parameters(prm).size
+    best: dict[int, list[float]] = {}
+    for _ in range(2 if short else 5):
+        for k in (1, 2):
+            run, close = _native_loop(lib, prm, dts, loads, omegas, threads=k)
+            w0, c0 = time.perf_counter(), time.process_time()
+            run()
+            w, c = time.perf_counter() - w0, time.process_time() - c0
+            close()
+            b = best.setdefault(k, [math.inf, math.inf])
+            b[0], b[1] = min(b[0], w), min(b[1], c)
+    work = nodes * len(dts)
+    rows.append((f"native step loop, one ISO cycle, {deg:g} deg mesh ({nodes} nodes): 1 and 2 threads",
+                 "; ".join(f"{k} thread{'s' if k > 1 else ''}: wall {1e9 * v[0] / work:.1f}, "
+                           f"CPU {1e9 * v[1] / work:.1f} ns/node-step" for k, v in best.items()),
+                 f"wall 1 / 2 threads {best[1][0] / best[2][0]:.2f}, CPU 2 / 1 {best[2][1] / best[1][1]:.2f}",
+                 f"default here: {native_core.default_threads(nodes)} thread(s)", "both cores where a run is big"))
+
+
+def _native_loop(lib, prm, dts, loads, omegas, threads: int = 1):
     """(run, close): the native core's step loop for one cycle on an accumulator made before the clock
-    starts (run), and its release (close)."""
+    starts (run), its node passes on `threads` threads, and its release (close)."""
     import ctypes
     from hipwear.fmi import native_core as nc
     reals, bools, texts, keep = nc._values(prm)
     err = ctypes.create_string_buffer(nc.MSG)
     h = lib.hw_lib_open(nc._ptr(reals), nc._ptr(bools, ctypes.c_int), texts, 1.0, b"liu_cross_shear", err)
+    lib.hw_lib_threads(h, threads)
     trace, report = np.zeros((len(dts), nc.TRACE)), np.zeros(nc.REPORT)
     ld, om = np.ascontiguousarray(loads, dtype=float), np.ascontiguousarray(omegas, dtype=float)
 
@@ -531,11 +577,13 @@ def bench_sweep(rows, short):
                          ("2 workers", {"workers": 2})):
             t0 = time.perf_counter()
             r = run_sweep(cfg, Path(tmp) / name.replace(" ", "_"), quiet=True, **kw)
-            out[name] = (time.perf_counter() - t0, r["seconds"])
+            out[name] = (time.perf_counter() - t0, r["cases_seconds"])
     cases = 2 * n
     rows.append((f"sweep of {cases} ISO cases, {math.degrees(res):g} deg mesh: serial, 1 worker, 2 workers (wall, "
-                 "with the cluster's start-up)", ", ".join(f"{k} {v[0]:.1f} s" for k, v in out.items()),
-                 f"1 worker / 2 workers {out['1 worker'][0] / out['2 workers'][0]:.2f} (with start-up), "
+                 "with the cluster's start-up; the cases alone by the sweep's own clock)",
+                 ", ".join(f"{k} {v[0]:.1f} s (cases {v[1]:.1f} s)" for k, v in out.items()),
+                 f"1 worker / 2 workers {out['1 worker'][0] / out['2 workers'][0]:.2f} with start-up, "
+                 f"{out['1 worker'][1] / out['2 workers'][1]:.2f} the cases alone; "
                  f"serial / 2 workers {out['serial'][0] / out['2 workers'][0]:.2f}", "",
                  "2 workers >= 1.7x one"))
 

@@ -102,13 +102,14 @@ def _cache_key(cmd: list[str], sources: list[Path]) -> str:
     return h.hexdigest()
 
 
-def compile_shared(sources: list[Path], out: Path, cc: str | tuple[str, ...], windows: bool = False) -> Path:
-    """Compile the shared library `out`. A binary of the same content (compiler, flags, sources) built
-    before is taken from the cache (cache_root) instead, after its own checksum is verified; a new one
-    is stored there, written whole (or the cache is left as it was)."""
+def compile_shared(sources: list[Path], out: Path, cc: str | tuple[str, ...], windows: bool = False,
+                   libs: tuple[str, ...] = ()) -> Path:
+    """Compile the shared library `out` (linked with libm and `libs`). A binary of the same content
+    (compiler, flags, sources) built before is taken from the cache (cache_root) instead, after its own
+    checksum is verified; a new one is stored there, written whole (or the cache is left as it was)."""
     import hashlib
     command = (cc,) if isinstance(cc, str) else tuple(cc)
-    cmd = [*command, "-shared", *CFLAGS, "-o", str(out), *map(str, sources), "-lm"]
+    cmd = [*command, "-shared", *CFLAGS, "-o", str(out), *map(str, sources), "-lm", *libs]
     if not windows:
         cmd.insert(len(command) + 1, "-fPIC")
     else:

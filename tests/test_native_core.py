@@ -174,6 +174,49 @@ def test_an_error_the_native_core_meets_is_the_python_cores_error():
     assert str(auto.value) == str(py.value)
 
 
+THREAD_CASES = [
+    ("iso14242-1", {"mesh_resolution": "2 deg"}),
+    ("opensim-gait2392-walk", {"mesh_resolution": "2 deg", "cross_shear_definition": "relative",
+                               "cross_shear_weighting": "pressure"}),
+    ("invivo-walk-surrogate", {"mesh_resolution": "2 deg", "contact_model": "elastic_foundation"}),
+    ("iso14242-1", {"mesh_resolution": "3 deg", "contact_model": "worn_elastic_foundation"}),
+]
+
+
+def _arrays(res: hw.Result) -> list:
+    c = res.cycle
+    out = [res.accumulated[law] for law in res.laws] + [c.wear_depth[law] for law in res.laws]
+    out += [getattr(c, name) for name in ("cross_shear", "pressure_mean", "sliding_distance", "pressure_velocity",
+                                          "touched", "trace_p_max", "trace_contact_area", "trace_rim_load",
+                                          "trace_contact_centre", "trace_edge")]
+    return out
+
+
+@pytest.mark.parametrize("activity, prm", THREAD_CASES, ids=[f"{a}-{k}" for k, (a, _) in enumerate(THREAD_CASES)])
+def test_the_native_core_gives_the_same_bits_on_any_number_of_threads(activity, prm):
+    """Threads over the nodes (library.c's pool; simulate(threads=)) change no bit: each part computes its
+    own nodes and every sum over nodes is taken after, in node order; 2 and 3 parts against 1, the
+    relative cross-shear (every node's sliding) and a field contact model included."""
+    act = hw.load_activity(activity)
+    params = hw.Parameters(**prm)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        one = hw.simulate(act, params, backend="native", threads=1, cycles_simulated=2)
+        for k in (2, 3):
+            more = hw.simulate(act, params, backend="native", threads=k, cycles_simulated=2)
+            for a, b in zip(_arrays(one), _arrays(more)):
+                assert np.array_equal(np.asarray(a), np.asarray(b), equal_nan=True), (activity, k)
+
+
+def test_threads_is_checked_and_defaults_to_one_below_a_large_mesh():
+    from hipwear.errors import ParameterError
+    for bad in (0, 17, 1.5, True, "2"):
+        with pytest.raises(ParameterError, match="threads"):
+            hw.simulate(hw.load_activity("iso14242-1"), hw.Parameters(mesh_resolution="3 deg"), threads=bad)
+    assert native_core.default_threads(native_core.NODES_PER_THREAD - 1) == 1
+    assert native_core.default_threads(10 ** 9) == len(os.sched_getaffinity(0))
+
+
 def test_hipwear_native_off_keeps_the_python_core():
     code = ("import hipwear as hw; from hipwear.fmi import native_core as n; "
             "r = hw.simulate(hw.load_activity('iso14242-1')); print(r.backend, '|', n.why())")

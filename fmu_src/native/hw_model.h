@@ -92,6 +92,18 @@ int hw_law_evaluate(int law, const double *cs, const double *p, double ra, int n
 
 /* ---------------------------------------------------------------- kernels (kernels.c) */
 enum { HW_WEIGHT_SIMPLIFIED, HW_WEIGHT_PRESSURE, HW_WEIGHT_FRICTION };
+/* several threads over the nodes (the library's batch runs, library.c): run(pool, job, ctx) calls
+ * job(ctx, part, parts) once for each part = 0..parts-1, side by side, and returns when all have; an
+ * accumulator whose run is NULL (the FMU's) does every part itself. Each part computes its own nodes and
+ * the sums over nodes are taken after, in node order: the numbers do not depend on the parts. */
+#define HW_MAX_PARTS 16
+typedef void (*hw_job_fn)(void *ctx, int part, int parts);
+typedef struct {
+    void (*run)(void *pool, hw_job_fn job, void *ctx);
+    void *pool;
+    int parts;
+} hw_parallel;
+
 /* the nodes a step loads, in node order: index, the pressure's shape and the pressure [Pa]; n of them */
 typedef struct {
     int n;
@@ -102,12 +114,12 @@ void hw_step_matrix(const double u[3], const double omega[3], const double g[3],
 int hw_vector_path(int want);
 void hw_pow_shape_path(const double *base, int n, double e, double *out, int path);   /* out may be base */
 void hw_patch_nodes(const hw_mesh *m, const double u[3], int shape, double cos_max, double s2max, double exponent,
-                    int path, hw_contact_nodes *out);
+                    int path, const hw_parallel *par, hw_contact_nodes *out);
 void hw_nodes_pressure(hw_contact_nodes *cn, int shape, double p_max, double cos_max);
 void hw_field_nodes(const double *field_p, int n, hw_contact_nodes *out);
 double hw_integrate_kernel(const hw_mesh *m, const double y[27], const hw_contact_nodes *cn, int weighting,
-                           int relative, double friction, double h, int path, double *integrals,
-                           unsigned char *touched, double carried[3]);
+                           int relative, double friction, double h, int path, const hw_parallel *par,
+                           double *integrals, unsigned char *touched, double carried[3]);
 double hw_cross_shear(double m11, double m12, double m22);
 
 /* ---------------------------------------------------------------- state (mirrors hipwear.model.state) */
@@ -182,6 +194,7 @@ typedef struct {
     double *scratch;            /* n: field pressure */
     double *scratch2;           /* n: per-node work */
     hw_contact_nodes nodes;     /* the step's loaded nodes (work space: not part of a saved state) */
+    hw_parallel parallel;       /* threads over the nodes (library.c's; zero: this thread alone) */
     hw_notice_fn notice;
     void *notice_env;
     hw_cycle_report closed;     /* the last cycle end's report (library.c reads it) */

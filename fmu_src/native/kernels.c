@@ -151,27 +151,71 @@ static int add_node(hw_contact_nodes *out, int k, int i, double c, int shape, do
     return k + 1;
 }
 
-/* The nodes an analytic patch loads (cos psi > cos psi_max about u, and for the power law a base
- * 1 - sin^2 psi / sin^2 psi_max above 0), in node order, with the shape of their pressure: base^exponent
- * (power law), or cos psi - cos psi_max (linear); hw_nodes_pressure turns it into pressure. */
-void hw_patch_nodes(const hw_mesh *m, const double u[3], int shape, double cos_max, double s2max, double exponent,
-                    int path, hw_contact_nodes *out) {
-    int k = 0, n = m->n, i = 0;
+static void run_parts(const hw_parallel *par, hw_job_fn job, void *ctx) {
+    if (par && par->run && par->parts > 1) par->run(par->pool, job, ctx);
+    else job(ctx, 0, 1);
+}
+
+static int part_start(int n, int part, int parts) { return (int)((long long)n * part / parts); }
+
+typedef struct {
+    const hw_mesh *m;
+    const double *u;
+    int shape, path;
+    double cos_max, s2max, exponent;
+    hw_contact_nodes *out;
+    int count[HW_MAX_PARTS];
+} scan_job;
+
+/* one part's nodes [a, b): its loaded nodes listed from place a on (a part of b - a nodes lists at most
+ * b - a) */
+static void scan_part(void *ctx, int part, int parts) {
+    scan_job *job = ctx;
+    const hw_mesh *m = job->m;
+    const double *u = job->u;
+    int n = m->n, a = part_start(n, part, parts), b = part_start(n, part + 1, parts), k = a, i = a;
+    hw_contact_nodes *out = job->out;
     double c[4];
 #if defined(HW_VECTORS)
-    for (; i + 4 <= n; i += 4) {   /* four nodes at a time; most blocks hold none */
-        int in = HW_PICK(path, scan_block)(m->basis, n, i, u, cos_max, c);
+    for (; i + 4 <= b; i += 4) {   /* four nodes at a time; most blocks hold none */
+        int in = HW_PICK(job->path, scan_block)(m->basis, n, i, u, job->cos_max, c);
         for (int t = 0; in && t < 4; t++)
-            if (in & (1 << t)) k = add_node(out, k, i + t, c[t], shape, cos_max, s2max);
+            if (in & (1 << t)) k = add_node(out, k, i + t, c[t], job->shape, job->cos_max, job->s2max);
     }
 #endif
-    for (; i < n; i++) {
+    for (; i < b; i++) {
         const double *nn = m->normal + 3 * i;
         c[0] = nn[0] * u[0] + nn[1] * u[1] + nn[2] * u[2];
-        if (c[0] > cos_max) k = add_node(out, k, i, c[0], shape, cos_max, s2max);
+        if (c[0] > job->cos_max) k = add_node(out, k, i, c[0], job->shape, job->cos_max, job->s2max);
+    }
+    job->count[part] = k - a;
+}
+
+/* one part's pow: the joined list's places [a, b) (the parts share the loaded nodes evenly) */
+static void pow_part(void *ctx, int part, int parts) {
+    scan_job *job = ctx;
+    int a = part_start(job->out->n, part, parts), b = part_start(job->out->n, part + 1, parts);
+    hw_pow_shape_path(job->out->shape + a, b - a, job->exponent, job->out->shape + a, job->path);
+}
+
+/* The nodes an analytic patch loads (cos psi > cos psi_max about u, and for the power law a base
+ * 1 - sin^2 psi / sin^2 psi_max above 0), in node order, with the shape of their pressure: base^exponent
+ * (power law), or cos psi - cos psi_max (linear); hw_nodes_pressure turns it into pressure. The parts'
+ * lists are joined in node order. */
+void hw_patch_nodes(const hw_mesh *m, const double u[3], int shape, double cos_max, double s2max, double exponent,
+                    int path, const hw_parallel *par, hw_contact_nodes *out) {
+    scan_job job = {m, u, shape, path, cos_max, s2max, exponent, out, {0}};
+    int parts = par && par->run && par->parts > 1 ? par->parts : 1;
+    run_parts(par, scan_part, &job);
+    int k = job.count[0];
+    for (int part = 1; part < parts; part++) {
+        int a = part_start(m->n, part, parts), c = job.count[part];
+        memmove(out->index + k, out->index + a, sizeof(int) * (size_t)c);
+        memmove(out->shape + k, out->shape + a, sizeof(double) * (size_t)c);
+        k += c;
     }
     out->n = k;
-    if (shape == HW_SHAPE_POWER) hw_pow_shape_path(out->shape, k, exponent, out->shape, path);
+    if (shape == HW_SHAPE_POWER) run_parts(par, pow_part, &job);
 }
 
 /* the loaded nodes' pressure [Pa] for the patch's p_max: base.power_law_pressure, base.linear_pressure */
@@ -217,32 +261,59 @@ static inline void node_rates(const double *basis, const double y[27], double p,
     integrals[5 * n + i] += h * (inv * v2 * v2);
 }
 
+typedef struct {
+    const hw_mesh *m;
+    const double *y;
+    const hw_contact_nodes *cn;
+    int weighting, relative, path;
+    double friction, h;
+    double *integrals;
+} rates_job;
+
+/* one part's rates: the list's places [a, b) (the nodes [a, b) where the cross-shear is relative) */
+static void rates_part(void *ctx, int part, int parts) {
+    const rates_job *job = ctx;
+    const hw_contact_nodes *cn = job->cn;
+    int n = job->m->n;
+    const double *basis = job->m->basis;
+    if (job->relative) {
+        int a = part_start(n, part, parts), b = part_start(n, part + 1, parts), lo = 0, hi = cn->n;
+        while (lo < hi) {   /* the first listed node at or after a */
+            int mid = lo + (hi - lo) / 2;
+            if (cn->index[mid] < a) lo = mid + 1;
+            else hi = mid;
+        }
+        for (int i = a, j = lo; i < b; i++) {
+            double p = j < cn->n && cn->index[j] == i ? cn->p[j++] : 0.0;
+            node_rates(basis, job->y, p, job->weighting, 1, job->friction, job->h, i, n, job->integrals);
+        }
+        return;
+    }
+    int b = part_start(cn->n, part + 1, parts);
+    for (int j = part_start(cn->n, part, parts); j < b;) {
+        int i = cn->index[j];
+#if defined(HW_VECTORS)
+        if (j + 4 <= b && cn->index[j + 3] == i + 3) {   /* the list rises: i..i+3 */
+            HW_PICK(job->path, rates_block)(basis, n, i, job->y, cn->p + j, job->weighting, job->friction, job->h,
+                                            job->integrals);
+            j += 4;
+            continue;
+        }
+#endif
+        node_rates(basis, job->y, cn->p[j], job->weighting, 0, job->friction, job->h, i, n, job->integrals);
+        j++;
+    }
+}
+
 /* Add h * rates to integrals (6 x n) in place for the loaded nodes cn (every node where the
  * cross-shear is relative: sliding counts out of contact too), four neighbouring nodes at a time where
- * they are; return the contact area [m^2]; carried = the pressure's resultant [N], summed in node order. */
+ * they are, the parts side by side (par); return the contact area [m^2]; carried = the pressure's
+ * resultant [N], both summed after, in node order. */
 double hw_integrate_kernel(const hw_mesh *m, const double y[27], const hw_contact_nodes *cn, int weighting,
-                           int relative, double friction, double h, int path, double *integrals,
-                           unsigned char *touched, double carried[3]) {
-    int n = m->n;
-    if (relative) {
-        for (int i = 0, j = 0; i < n; i++) {
-            double p = j < cn->n && cn->index[j] == i ? cn->p[j++] : 0.0;
-            node_rates(m->basis, y, p, weighting, 1, friction, h, i, n, integrals);
-        }
-    } else {
-        for (int j = 0; j < cn->n;) {
-            int i = cn->index[j];
-#if defined(HW_VECTORS)
-            if (j + 4 <= cn->n && cn->index[j + 3] == i + 3) {   /* the list rises: i..i+3 */
-                HW_PICK(path, rates_block)(m->basis, n, i, y, cn->p + j, weighting, friction, h, integrals);
-                j += 4;
-                continue;
-            }
-#endif
-            node_rates(m->basis, y, cn->p[j], weighting, 0, friction, h, i, n, integrals);
-            j++;
-        }
-    }
+                           int relative, double friction, double h, int path, const hw_parallel *par,
+                           double *integrals, unsigned char *touched, double carried[3]) {
+    rates_job job = {m, y, cn, weighting, relative, path, friction, h, integrals};
+    run_parts(par, rates_part, &job);
     double total_area = 0.0, cx = 0.0, cy = 0.0, cz = 0.0;
     for (int j = 0; j < cn->n; j++) {
         double p = cn->p[j];

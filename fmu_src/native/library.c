@@ -10,6 +10,11 @@
 
 #include "hw_model.h"
 
+#if defined(__unix__) || defined(__APPLE__)
+#include <pthread.h>
+#define HW_LIB_POOL 1
+#endif
+
 #if defined(_WIN32)
 #define HW_LIB_API __declspec(dllexport)
 #else
@@ -20,10 +25,103 @@
 #define HW_LIB_TRACE 10   /* per step: time, load, p_max, psi_max, area, edge, rim load, centre x y z */
 #define HW_LIB_REPORT 5   /* per cycle: period, edge time, extrapolated time, nominal pressure, closed */
 
+#if defined(HW_LIB_POOL)
+/* the threads of one run (hw_lib_threads .. hw_lib_close): parts - 1 workers and the caller. A job is
+ * handed over by a generation count; each side spins a while (a step's serial work is tens of
+ * microseconds, a sleeping thread's wake-up as long) before it sleeps on a condition variable. */
+#define HW_POOL_SPIN 2000
+typedef struct hw_pool hw_pool;
+typedef struct {
+    hw_pool *pool;
+    int part;
+} hw_worker;
+struct hw_pool {
+    pthread_t threads[HW_MAX_PARTS];
+    hw_worker workers[HW_MAX_PARTS];
+    int parts, quit, pending, sleepers, waiting;
+    unsigned long generation;
+    hw_job_fn job;
+    void *ctx;
+    pthread_mutex_t mutex;
+    pthread_cond_t go, done;
+};
+
+static void relax(void) {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#elif defined(__aarch64__)
+    __asm__ volatile("yield");
+#endif
+}
+
+static void *pool_worker(void *arg) {
+    hw_worker *w = arg;
+    hw_pool *p = w->pool;
+    unsigned long seen = 0;
+    for (;;) {
+        for (int k = 0; k < HW_POOL_SPIN && __atomic_load_n(&p->generation, __ATOMIC_ACQUIRE) == seen &&
+                        !__atomic_load_n(&p->quit, __ATOMIC_ACQUIRE); k++)
+            relax();
+        if (__atomic_load_n(&p->generation, __ATOMIC_ACQUIRE) == seen) {
+            pthread_mutex_lock(&p->mutex);
+            p->sleepers++;
+            while (__atomic_load_n(&p->generation, __ATOMIC_ACQUIRE) == seen && !p->quit)
+                pthread_cond_wait(&p->go, &p->mutex);
+            p->sleepers--;
+            int quit = p->quit && __atomic_load_n(&p->generation, __ATOMIC_ACQUIRE) == seen;
+            pthread_mutex_unlock(&p->mutex);
+            if (quit) return NULL;
+        }
+        seen = __atomic_load_n(&p->generation, __ATOMIC_ACQUIRE);
+        p->job(p->ctx, w->part, p->parts);
+        if (__atomic_sub_fetch(&p->pending, 1, __ATOMIC_ACQ_REL) == 0) {
+            pthread_mutex_lock(&p->mutex);
+            if (p->waiting) pthread_cond_signal(&p->done);
+            pthread_mutex_unlock(&p->mutex);
+        }
+    }
+}
+
+static void pool_run(void *pool, hw_job_fn job, void *ctx) {
+    hw_pool *p = pool;
+    p->job = job;
+    p->ctx = ctx;
+    __atomic_store_n(&p->pending, p->parts - 1, __ATOMIC_RELEASE);
+    __atomic_add_fetch(&p->generation, 1, __ATOMIC_ACQ_REL);   /* publishes job and ctx */
+    pthread_mutex_lock(&p->mutex);
+    if (p->sleepers) pthread_cond_broadcast(&p->go);
+    pthread_mutex_unlock(&p->mutex);
+    job(ctx, 0, p->parts);   /* the caller is part 0 */
+    for (int k = 0; k < HW_POOL_SPIN && __atomic_load_n(&p->pending, __ATOMIC_ACQUIRE) > 0; k++) relax();
+    if (__atomic_load_n(&p->pending, __ATOMIC_ACQUIRE) > 0) {
+        pthread_mutex_lock(&p->mutex);
+        p->waiting = 1;
+        while (__atomic_load_n(&p->pending, __ATOMIC_ACQUIRE) > 0) pthread_cond_wait(&p->done, &p->mutex);
+        p->waiting = 0;
+        pthread_mutex_unlock(&p->mutex);
+    }
+}
+
+static void pool_stop(hw_pool *p, int started) {
+    pthread_mutex_lock(&p->mutex);
+    __atomic_store_n(&p->quit, 1, __ATOMIC_RELEASE);
+    pthread_cond_broadcast(&p->go);
+    pthread_mutex_unlock(&p->mutex);
+    for (int k = 1; k <= started; k++) pthread_join(p->threads[k], NULL);
+    pthread_mutex_destroy(&p->mutex);
+    pthread_cond_destroy(&p->go);
+    pthread_cond_destroy(&p->done);
+    free(p);
+}
+#endif
+
 typedef struct {
     hw_accumulator acc;
     char notes[HW_LIB_NOTES][HW_MSG];
     int n_notes;
+#if defined(HW_LIB_POOL)
+    hw_pool *pool;
+#endif
 } hw_lib;
 
 static void lib_notice(void *env, const char *text) {
@@ -36,7 +134,7 @@ static void lib_notice(void *env, const char *text) {
 }
 
 /* the interface's own version: the Python side refuses a library of another layout */
-HW_LIB_API int hw_lib_abi(void) { return 2; }
+HW_LIB_API int hw_lib_abi(void) { return 3; }
 HW_LIB_API int hw_lib_laws(void) { return HW_N_LAWS; }
 HW_LIB_API int hw_lib_variables(void) { return HW_N_VARIABLES; }
 
@@ -60,8 +158,43 @@ HW_LIB_API hw_lib *hw_lib_open(const double *r, const int *b, char *const *s, do
     return l;
 }
 
+/* run the node passes on `threads` threads (this one and threads - 1 more, at most HW_MAX_PARTS; the
+ * numbers do not depend on it); returns the threads the run has: 1 where no more can be started here */
+HW_LIB_API int hw_lib_threads(hw_lib *l, int threads) {
+#if defined(HW_LIB_POOL)
+    if (l->pool || threads < 2) return l->pool ? l->pool->parts : 1;
+    if (threads > HW_MAX_PARTS) threads = HW_MAX_PARTS;
+    hw_pool *p = calloc(1, sizeof *p);
+    if (!p) return 1;
+    pthread_mutex_init(&p->mutex, NULL);
+    pthread_cond_init(&p->go, NULL);
+    pthread_cond_init(&p->done, NULL);
+    p->parts = threads;
+    for (int k = 1; k < threads; k++) {
+        p->workers[k].pool = p;
+        p->workers[k].part = k;
+        if (pthread_create(&p->threads[k], NULL, pool_worker, &p->workers[k]) != 0) {
+            pool_stop(p, k - 1);   /* fewer threads than asked: none but this one */
+            return 1;
+        }
+    }
+    l->pool = p;
+    l->acc.parallel.run = pool_run;
+    l->acc.parallel.pool = p;
+    l->acc.parallel.parts = threads;
+    return threads;
+#else
+    (void)l;
+    (void)threads;
+    return 1;
+#endif
+}
+
 HW_LIB_API void hw_lib_close(hw_lib *l) {
     if (!l) return;
+#if defined(HW_LIB_POOL)
+    if (l->pool) pool_stop(l->pool, l->pool->parts - 1);
+#endif
     hw_accumulator_free(&l->acc);
     free(l);
 }

@@ -91,7 +91,7 @@ int hw_plan_step(hw_accumulator *a, double dt, const double lv[3], const double 
     } else if (f > 0.0) {
         double c = dot3(u, s->pole), cos_max = cos(patch.psi_max), s2 = pow(sin(patch.psi_max), 2.0);
         hw_patch_nodes(&s->mesh, u, s->contact.shape, cos_max, s2 > 0.0 ? s2 : 1.0, patch.exponent,
-                       s->vector_path, nodes);
+                       s->vector_path, &a->parallel, nodes);
         plan->from_pole = acos(c < -1.0 ? -1.0 : (c > 1.0 ? 1.0 : c));
         hw_rim_rule(s, nodes, &patch, u, f, plan->from_pole, &plan->rim_cut, &plan->has_rim_cut);
         hw_nodes_pressure(nodes, s->contact.shape, patch.p_max, cos_max);
@@ -131,8 +131,8 @@ void hw_rim_rule(const hw_setup *s, const hw_contact_nodes *nodes, hw_patch *pat
 double hw_integrate(hw_accumulator *a, double h, const hw_step_plan *plan, double carried[3]) {
     hw_setup *s = &a->setup;
     return hw_integrate_kernel(&s->mesh, plan->y, plan->nodes, s->weighting, s->relative,
-                               s->params.friction_coefficient, h, s->vector_path, a->cycle.integrals,
-                               a->cycle.touched, carried);
+                               s->params.friction_coefficient, h, s->vector_path, &a->parallel,
+                               a->cycle.integrals, a->cycle.touched, carried);
 }
 
 static void notice(hw_accumulator *a, const char *text) {

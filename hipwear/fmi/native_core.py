@@ -35,7 +35,7 @@ from ..model.parameters import Parameters
 from ..model.simulation import set_native_core
 
 #: the interface version library.c states (hw_lib_abi)
-ABI = 2
+ABI = 3
 TRACE, REPORT, MSG = 10, 5, 1024
 
 _LIB: ctypes.CDLL | None = None
@@ -52,7 +52,7 @@ def _compile() -> ctypes.CDLL:
         raise OSError("no C compiler (cc, gcc or clang on the PATH, or zig cc from pip install 'hipwear[targets]')")
     with tempfile.TemporaryDirectory(prefix="hipwear_core_") as tmp:
         sources = write_library_sources(Path(tmp) / "sources")
-        lib = compile_shared(sources, Path(tmp) / "hipwear_core.so", cc)
+        lib = compile_shared(sources, Path(tmp) / "hipwear_core.so", cc, libs=() if os.name == "nt" else ("-pthread",))
         handle = ctypes.CDLL(str(lib))   # loaded before the folder goes (the mapping stays)
     _declare(handle)
     if handle.hw_lib_abi() != ABI:
@@ -80,6 +80,8 @@ def _declare(h: ctypes.CDLL) -> None:
     h.hw_lib_note.argtypes = [p, i]
     h.hw_lib_pow.restype = i
     h.hw_lib_pow.argtypes = [i, dp, d, dp, i]
+    h.hw_lib_threads.restype = i
+    h.hw_lib_threads.argtypes = [p, i]
 
 
 def library() -> ctypes.CDLL | None:
@@ -191,11 +193,11 @@ class NativeRun:
 
 def run(params: Parameters, laws: Sequence[str], cycles_per_period: float, geometry_law: str, dts: NDArray,
         loads: NDArray, omegas: NDArray, cycles_simulated: int,
-        progress: Callable[[int, int], None] | None = None) -> NativeRun | str:
+        progress: Callable[[int, int], None] | None = None, threads: int | None = None) -> NativeRun | str:
     """`cycles_simulated` cycles of the held samples (dts [s], loads [N], omegas [rad/s]) through the
-    native core; a NativeRun, or a line saying why the native core does not run them (unsupported,
-    not compiled here, or an error the core met: the Python core then runs the case and says it its
-    own way)."""
+    native core, its node passes on `threads` threads (None: default_threads); a NativeRun, or a line
+    saying why the native core does not run them (unsupported, not compiled here, or an error the core
+    met: the Python core then runs the case and says it its own way)."""
     why_not = unsupported(params, laws)
     lib = library() if not why_not else None
     if lib is None:
@@ -211,6 +213,7 @@ def run(params: Parameters, laws: Sequence[str], cycles_per_period: float, geome
     try:
         if lib.hw_lib_nodes(handle) != mesh.size:
             return f"the native core's mesh has {lib.hw_lib_nodes(handle)} nodes, the Python core's {mesh.size}"
+        lib.hw_lib_threads(handle, default_threads(mesh.size) if threads is None else int(threads))
         steps = len(dts)
         dt = np.ascontiguousarray(dts, dtype=float)
         ld = np.ascontiguousarray(loads, dtype=float).reshape(steps, 3)
@@ -229,6 +232,21 @@ def run(params: Parameters, laws: Sequence[str], cycles_per_period: float, geome
         return NativeRun(params, laws, mesh, lib, handle, history, {"trace": trace, "report": report}, contact)
     finally:
         lib.hw_lib_close(handle)
+
+
+#: nodes a thread is given at least before a run takes a second one: below, the threads' hand-over each
+#: step (tens of microseconds) costs about what they save (docs/benchmarks.md measures 1 and 2 threads)
+NODES_PER_THREAD = 40_000
+
+
+def default_threads(nodes: int) -> int:
+    """Threads a run of `nodes` nodes takes by default: one per NODES_PER_THREAD nodes, at most the
+    processors this process may use."""
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        cpus = os.cpu_count() or 1
+    return max(1, min(cpus, nodes // NODES_PER_THREAD))
 
 
 def _history_row(lib, handle, mesh: CupMesh, laws: Sequence[str], geometry: int, cycles_per_period: float) -> dict:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -106,5 +107,17 @@ class CupMesh:
 
     @classmethod
     def for_parameters(cls, params) -> "CupMesh":  # params: hipwear.model.parameters.Parameters
-        return cls.build(params.cup_radius, params.mesh_resolution, params.cup_anteversion,
-                         params.cup_inclination, params.side, params.cup_coverage)
+        """The mesh of these parameters' geometry, built once for the last few geometries asked
+        (runs and sweep cases that change no geometry share it; its arrays are read-only)."""
+        geometry = (params.cup_radius, params.mesh_resolution, params.cup_anteversion, params.cup_inclination,
+                    params.side, params.cup_coverage)
+        return _shared_mesh(*geometry) if cls is CupMesh else cls.build(*geometry)
+
+
+@lru_cache(maxsize=4)
+def _shared_mesh(radius: float, resolution: float, anteversion: float, inclination: float, side: str,
+                 coverage: float) -> CupMesh:
+    mesh = CupMesh.build(radius, resolution, anteversion, inclination, side, coverage)
+    for a in (mesh.normal, mesh.tangent1, mesh.tangent2, mesh.area, mesh.theta, mesh.phi, mesh.frame, mesh.basis):
+        a.setflags(write=False)
+    return mesh

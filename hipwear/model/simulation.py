@@ -209,7 +209,7 @@ def simulate(activity: Activity, params: Parameters | None = None, *, cycles: fl
              steps_per_cycle: int | None = None, cycles_simulated: int = 1, laws: Sequence[str] | None = None,
              cycles_per_period: float = 1.0, progress: Callable[[int, int], None] | None = None,
              mesh: CupMesh | None = None, geometry_law: str | None = None, work_limit: float | None = None,
-             backend: str = "auto") -> Result:
+             backend: str = "auto", threads: int | None = None) -> Result:
     """Run `cycles_simulated` cycles of `activity` and report them scaled to `cycles` cycles.
 
     Args:
@@ -232,9 +232,14 @@ def simulate(activity: Activity, params: Parameters | None = None, *, cycles: fl
             core's "numba" or "numpy" (WearAccumulator's backends). All give the same numbers to
             1e-12 (tested). A run the native core stops on (a load outside the contact model's range)
             is rerun by the Python core, which says why in its own terms. `Result.backend` says which ran.
+        threads: the native core's threads over the nodes (None: one per 40 000 nodes, at most the
+            processors here, hipwear.fmi.native_core.default_threads; the numbers do not depend on it,
+            tested). The Python core runs on one.
     """
     if backend not in BACKENDS:
         raise ParameterError("backend", backend, "one of " + ", ".join(repr(b) for b in BACKENDS))
+    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or not 1 <= threads <= 16):
+        raise ParameterError("threads", threads, "None (as many as the mesh repays) or an integer in [1, 16]")
     params = _periodic_parameters(activity, params or Parameters())
     if isinstance(cycles, bool) or not (0 < cycles <= MAX_CYCLES):
         raise ParameterError("cycles", cycles, f"(0, {MAX_CYCLES:g}] (about 10 000 years of walking)")
@@ -258,7 +263,7 @@ def simulate(activity: Activity, params: Parameters | None = None, *, cycles: fl
     check_run_work(float(total) * per_step, work_limit, f"{nodes} nodes x {len(times)} steps x {int(cycles_simulated)} "
                    f"simulated cycles{' x a worn-surface solve' if field else ''}")
     acc = _native(params, laws, cycles_per_period, geometry_law, dts, loads, omegas, cycles_simulated, progress,
-                  backend, mesh)
+                  backend, mesh, threads)
     stopped, core = "", "native"
     if acc is None:
         acc, stopped, cycles, cycles_simulated = _python_core(params, laws, cycles_per_period, geometry_law, mesh,
@@ -293,7 +298,7 @@ def simulate(activity: Activity, params: Parameters | None = None, *, cycles: fl
 
 
 def _native(params, laws, cycles_per_period, geometry_law, dts, loads, omegas, cycles_simulated, progress,
-            backend: str, mesh):
+            backend: str, mesh, threads: int | None = None):
     """The native core's finished run, or None where the backend is the Python core's, a mesh is given, or
     the native core does not run the case (refused for backend 'native')."""
     if backend not in ("auto", "native"):
@@ -309,7 +314,7 @@ def _native(params, laws, cycles_per_period, geometry_law, dts, loads, omegas, c
         why = f"geometry law {geometry!r} is not among the laws"
     else:
         out = core(params, names, cycles_per_period, geometry, dts, loads, omegas, int(cycles_simulated),
-                           progress)
+                   progress, threads)
         if not isinstance(out, str):
             return out
         why = out
@@ -348,12 +353,13 @@ def _python_core(params, laws, cycles_per_period, geometry_law, mesh, total, tim
 def simulate_long_term(activity: Activity, params: Parameters | None = None, *, cycles: float = 10e6,
                        update_every: float = 0.25e6, geometry_law: str = "liu_cross_shear",
                        steps_per_cycle: int | None = None, progress: Callable[[int, int], None] | None = None,
-                       notes: list | None = None, work_limit: float | None = None, backend: str = "auto") -> Result:
+                       notes: list | None = None, work_limit: float | None = None, backend: str = "auto",
+                       threads: int | None = None) -> Result:
     """Wear over `cycles` real cycles with the geometry updated every `update_every` cycles.
 
     The interval is shortened, if needed, to divide `cycles` evenly. A contact model that cannot
     see the worn surface is replaced by 'worn_elastic_foundation' (said in `notes` and the result's
-    warnings)."""
+    warnings). backend and threads: as simulate's."""
     params = params or Parameters()
     if not (math.isfinite(cycles) and cycles > 0):
         raise ParameterError("cycles", cycles, "a finite number > 0")
@@ -368,7 +374,7 @@ def simulate_long_term(activity: Activity, params: Parameters | None = None, *, 
     prm = params.replace(contact_model=WORN_CONTACT, update_interval=interval, cycle_period=activity.period)
     res = simulate(activity, prm, cycles=cycles, steps_per_cycle=steps_per_cycle, cycles_simulated=n,
                    cycles_per_period=interval, progress=progress, geometry_law=geometry_law, work_limit=work_limit,
-                   backend=backend)
+                   backend=backend, threads=threads)
     res.warnings = said + res.warnings
     if notes is not None:
         notes.extend(said)

@@ -81,7 +81,7 @@ def run_case(task: dict) -> dict:
     with warnings.catch_warnings():   # the run's warnings travel back with its row, said once by the client
         warnings.simplefilter("ignore")
         res = simulate(act, Parameters.from_mapping(prm_map), cycles=float(base.get("cycles", 1e6)),
-                       steps_per_cycle=base.get("steps_per_cycle"))
+                       steps_per_cycle=base.get("steps_per_cycle"), threads=task.get("threads"))
     s = res.summary()
     row = {"case_index": task["index"], "case_id": task["id"], WARNINGS: list(res.warnings)}
     row.update({f"vary_{k}": v for k, v in case.items()})
@@ -92,6 +92,16 @@ def run_case(task: dict) -> dict:
     row["contact_pressure_max_pa"] = s["contact_pressure_max_pa"]
     row["edge_loading_fraction"] = s["edge_loading_fraction"]
     return row
+
+
+def warm_worker() -> str:
+    """What every case needs, loaded once in a worker process before its first case (the package's model
+    and the native core, compiled or taken from the cache): the cases' clock then counts cases. Returns
+    why the native core is not there ('' where it is)."""
+    from ..fmi import native_core
+    from ..model import simulation  # noqa: F401  (imported for its set-up)
+    native_core.library()
+    return native_core.why()
 
 
 def sweep_identity(sweep: Sweep, fields: list[str]) -> dict:
@@ -298,7 +308,8 @@ def estimated_seconds(tasks: list[dict]) -> float:
 
 def run_sweep(path: str | Path, output: str | Path = "out/sweep", scheduler: str | None = None,
               workers: int | None = None, client=None, quiet: bool = False) -> dict:
-    """Run (or resume) a sweep; returns {"results": rows, "computed": n, "skipped": n, ...}.
+    """Run (or resume) a sweep; returns {"results": rows, "computed": n, "skipped": n, "seconds": the
+    whole run's wall time [s], "cases_seconds": the cases' own (after a cluster is up) [s], ...}.
 
     Every case is checked before any runs. A case that appears twice in the design (a Sobol or
     table design may repeat a point) is computed once and has one row. The output folder keeps a
@@ -338,6 +349,7 @@ def run_sweep(path: str | Path, output: str | Path = "out/sweep", scheduler: str
                 f"LocalCluster repays (above {CLUSTER_WORTH_S:g} s; --workers N starts one anyway)")
     workers = workers or 2
     computed = 0
+    t_cases = time.perf_counter()   # reset where a cluster is started: the cases' clock
     bar = (lambda done, total: None) if quiet else Progress(unit="cases")   # a bar on a terminal only
     notes: list[str] = []   # the cases' warnings, gathered from the workers
     try:
@@ -361,7 +373,10 @@ def run_sweep(path: str | Path, output: str | Path = "out/sweep", scheduler: str
                     client = own = distributed.Client(cluster)
             try:
                 from dask.distributed import as_completed
-                futures = client.map(run_case, todo, pure=False, retries=5)
+                client.run(warm_worker)   # every worker's set-up at once, before the cases
+                t_cases = time.perf_counter()
+                on_workers = [{**t, "threads": 1} for t in todo]   # the workers share the cores: one thread a case
+                futures = client.map(run_case, on_workers, pure=False, retries=5)
                 seen = set()
                 for fut in as_completed(futures):
                     row = fut.result()
@@ -382,7 +397,9 @@ def run_sweep(path: str | Path, output: str | Path = "out/sweep", scheduler: str
         writer.close()
         lock.close()
     rows = sorted(read_results(results_path, fields), key=lambda r: int(r["case_index"]))
-    summary = {"results": rows, "computed": computed, "skipped": len(done), "seconds": time.perf_counter() - t0,
+    now = time.perf_counter()
+    summary = {"results": rows, "computed": computed, "skipped": len(done), "seconds": now - t0,
+               "cases_seconds": now - t_cases,
                "path": results_path, "repeated": dup,
                "warnings": {text: notes.count(text) for text in dict.fromkeys(notes)}}
     if sweep.method in ("sobol", "morris") and len(rows) == len(unique):
