@@ -23,7 +23,9 @@ CORE_SOURCES = ("mesh.c", "contact.c", "laws.c", "kernels.c", "step.c", "cycle.c
 FMI2_SOURCES = ("fmi2.c", "fmi2_params.c", "fmi2_values.c", "fmi2_states.c")
 #: what the FMI 3.0 FMU adds (its binary holds the FMI 2.0 glue too: the life cycle and checks are shared)
 FMI3_SOURCES = ("fmi3.c", "fmi3_types.h")
-HEADERS = ("hw_model.h", "hw_vector.h", "fmi2_types.h", "fmi2_instance.h")
+#: the core's own headers (the model and its vector blocks), and the FMI glue's beside them
+CORE_HEADERS = ("hw_model.h", "hw_vector.h")
+HEADERS = (*CORE_HEADERS, "fmi2_types.h", "fmi2_instance.h")
 #: contact models the C core implements (hipwear.model.contact's built-ins)
 NATIVE_CONTACT_MODELS = ("elastic_foundation", "fitted", "hertz", "worn_elastic_foundation")
 
@@ -262,7 +264,7 @@ def write_library_sources(dest: Path) -> list[Path]:
     """The core's C files, the generated ones and library.c (no FMI glue) in dest; return the .c files:
     what hipwear.fmi.native_core compiles into a shared library of this machine."""
     dest.mkdir(parents=True, exist_ok=True)
-    for name in (*CORE_SOURCES, *LIBRARY_SOURCES, "hw_model.h", "hw_vector.h"):
+    for name in (*CORE_SOURCES, *LIBRARY_SOURCES, *CORE_HEADERS):
         shutil.copyfile(NATIVE / name, dest / name)
     (dest / "hw_generated.h").write_text(generated_header("{library}", "HipWearLibrary"), encoding="utf-8")
     (dest / "hw_generated.c").write_text(generated_source(), encoding="utf-8")

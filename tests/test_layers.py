@@ -154,7 +154,7 @@ def test_the_c_core_lies_below_its_fmi_glue():
     the FMI glue defines; logging reaches the glue through the accumulator's notice callback, as in the
     Reference FMUs' model/glue split (#33, item 6)."""
     import re
-    from hipwear.fmu_src.native_build import CORE_SOURCES, FMI2_SOURCES
+    from hipwear.fmu_src.native_build import CORE_HEADERS, CORE_SOURCES, FMI2_SOURCES
     native = FMU_SRC / "native"
     glue = [*FMI2_SOURCES, "fmi3.c"]
     defined = set()
@@ -162,10 +162,10 @@ def test_the_c_core_lies_below_its_fmi_glue():
         text = (native / name).read_text(encoding="utf-8")
         defined |= set(re.findall(r"^[A-Za-z_][\w \*]*?\b(\w+)\([^;]*\)\s*\{", text, re.M))
     assert {"log_notice", "logf_", "do_step", "fmi2DoStep"} <= defined
-    for name in CORE_SOURCES:
+    for name in (*CORE_SOURCES, *CORE_HEADERS):
         text = re.sub(r"/\*.*?\*/|//[^\n]*|\"(?:\\.|[^\"\\])*\"", "", (native / name).read_text(encoding="utf-8"),
                       flags=re.S)
         includes = set(re.findall(r'#include "([^"]+)"', (native / name).read_text(encoding="utf-8")))
-        assert includes <= {"hw_model.h"}, (name, includes)
+        assert includes <= {*CORE_HEADERS, "hw_generated.h"}, (name, includes)   # no FMI header
         calls = set(re.findall(r"\b(\w+)\s*\(", text))
         assert not (calls & defined), (name, sorted(calls & defined))

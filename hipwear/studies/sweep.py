@@ -41,6 +41,7 @@ import os
 import hashlib
 import json
 import sys
+import math
 import time
 import warnings
 from pathlib import Path
@@ -95,13 +96,15 @@ def run_case(task: dict) -> dict:
 
 
 def warm_worker() -> str:
-    """What every case needs, loaded once in a worker process before its first case (the package's model
-    and the native core, compiled or taken from the cache): the cases' clock then counts cases. Returns
-    why the native core is not there ('' where it is)."""
-    from ..fmi import native_core
-    from ..model import simulation  # noqa: F401  (imported for its set-up)
-    native_core.library()
-    return native_core.why()
+    """What every case needs, loaded once in a worker process before its first case (the package's model,
+    the activities, the native core: compiled or taken from the cache), by one tiny run (15 deg mesh, 8
+    steps): the cases' clock then counts cases. Returns the core that ran."""
+    from ..io.activities import load_activity
+    from ..model.simulation import simulate
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = simulate(load_activity("iso14242-1"), Parameters(mesh_resolution=math.radians(15.0)), steps_per_cycle=8)
+    return res.backend
 
 
 def sweep_identity(sweep: Sweep, fields: list[str]) -> dict:
