@@ -450,12 +450,12 @@ def bench_core(rows, short):
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 for b in ("native", "numba", "numpy"):
-                    hw.simulate(act, prm, backend=b if b != "native" or lib is not None else "numpy")
+                    hw.simulate(act, prm, backend=b if b != "native" or lib is not None else "numpy", threads=1)
                 for _ in range(2 if short else 5):   # interleaved: every way sees the same machine
                     for b in ("native", "numba", "numpy"):
                         if b == "native" and lib is None:
                             continue
-                        timed(b, lambda b=b, prm=prm: hw.simulate(act, prm, backend=b))
+                        timed(b, lambda b=b, prm=prm: hw.simulate(act, prm, backend=b, threads=1))
                     if native_fmu:
                         f = _make_fmu(md, unz, vr, prm)
                         timed("fmu", lambda f=f: _raw_loop(f, ins, outs, vr["wear_volume"], loads, omegas, 1))
@@ -479,7 +479,8 @@ def bench_core(rows, short):
             check = (f"step loop / bound {m['loop'] / work / bound:.1f}; / the bound at its working set "
                      f"({nodes * KERNEL_BYTES / 1e6:.1f} MB, {cache_bw / 1e9:.1f} GB/s: {1e9 * near:.2f} ns) "
                      f"{m['loop'] / work / near:.1f}" if "loop" in m else "")
-            rows.append((f"one ISO cycle, 100 steps, {deg:g} deg mesh ({nodes} nodes), CPU time", "; ".join(cells),
+            rows.append((f"one ISO cycle, 100 steps, {deg:g} deg mesh ({nodes} nodes), CPU time, one thread",
+                         "; ".join(cells),
                          "ratio to simulate numba: " + ", ".join(ratios), check,
                          "simulate and FMU <= 0.35 numba; loop <= 3x bound at 1 deg"))
     if lib is not None:
