@@ -81,10 +81,10 @@ int hw_mesh_build(hw_mesh *m, double radius, double resolution, double anteversi
         double ta = j * dtheta, tb = (j + 1) * dtheta, tm = 0.5 * (ta + tb);
         int nphi = band_cells(j, dtheta);
         double dphi = 2 * HW_PI / nphi;
-        double a = pow(radius, 2.0) * (cos(ta) - cos(tb)) * dphi;
+        double a = pow(radius, 2.0) * (cos(ta) - cos(tb)) * dphi, st = sin(tm), ct = cos(tm);
         for (int k = 0; k < nphi; k++, i++) {
             double ph = (k + 0.5) * dphi;
-            double st = sin(tm), ct = cos(tm), sp = sin(ph), cp = cos(ph);
+            double sp = sin(ph), cp = cos(ph);
             double nl[3] = {st * cp, st * sp, ct}, t1[3] = {ct * cp, ct * sp, -st}, t2[3] = {-sp, cp, 0.0};
             m->theta[i] = tm;
             m->phi[i] = ph;

@@ -151,9 +151,9 @@ def _values(params: Parameters) -> tuple:
 def _read_maps(lib, handle, n: int) -> dict:
     """The run's arrays read back (hw_lib_maps): accumulated wear and the last cycle's depth (every built-in
     law x n), the last cycle's maps, the nodes it touched, the worn surface and creep."""
-    out: dict[str, NDArray] = {k: np.zeros((len(BUILTIN_LAWS), n)) for k in ("wear", "depth")}
-    out.update({k: np.zeros(n) for k in ("cs", "p_mean", "sliding", "pv", "geometry", "creep")})
-    touched = np.zeros(n, dtype=np.ubyte)
+    out: dict[str, NDArray] = {"wear": np.empty((len(BUILTIN_LAWS), n)), "depth": np.zeros((len(BUILTIN_LAWS), n))}
+    out.update({k: np.empty(n) for k in ("cs", "p_mean", "sliding", "pv", "geometry", "creep")})   # all written
+    touched = np.empty(n, dtype=np.ubyte)
     lib.hw_lib_maps(handle, *(_ptr(out[k]) for k in ("wear", "depth", "cs", "p_mean", "sliding", "pv")),
                     _ptr(touched, ctypes.c_ubyte), _ptr(out["geometry"]), _ptr(out["creep"]))
     out["touched"] = touched.astype(bool)
@@ -166,8 +166,8 @@ class NativeRun:
     references)."""
 
     def __init__(self, params: Parameters, laws: Sequence[str], mesh: CupMesh, lib: ctypes.CDLL, handle: int,
-                 history: list, last: dict, contact) -> None:
-        maps = _read_maps(lib, handle, mesh.size)
+                 history: list, last: dict, contact, maps: dict | None = None) -> None:
+        maps = maps if maps is not None else _read_maps(lib, handle, mesh.size)   # given: read after the last step
         pick = [list(BUILTIN_LAWS).index(x) for x in laws]
         self.params, self.mesh, self.law_names, self.contact = params, mesh, list(laws), contact
         self.laws = [get_law(x) for x in laws]
@@ -221,15 +221,18 @@ def run(params: Parameters, laws: Sequence[str], cycles_per_period: float, geome
         trace, report = np.zeros((steps, TRACE)), np.zeros(REPORT)
         history: list = []
         geometry = list(laws).index(geometry_law)   # simulate names one of the laws
+        maps = None
         for k in range(int(cycles_simulated)):
             closed = lib.hw_lib_cycle(handle, steps, _ptr(dt), _ptr(ld), _ptr(om), _ptr(trace), _ptr(report), err)
             if closed < 0:
                 return "the native core stopped: " + err.value.decode("utf-8", "replace")
+            maps = None
             if closed:
-                history.append(_history_row(lib, handle, mesh, laws, geometry, cycles_per_period))
+                maps = _read_maps(lib, handle, mesh.size)
+                history.append(_history_row(lib, handle, maps, mesh, laws, geometry, cycles_per_period))
             if progress is not None:
                 progress((k + 1) * steps, int(cycles_simulated) * steps)
-        return NativeRun(params, laws, mesh, lib, handle, history, {"trace": trace, "report": report}, contact)
+        return NativeRun(params, laws, mesh, lib, handle, history, {"trace": trace, "report": report}, contact, maps)
     finally:
         lib.hw_lib_close(handle)
 
@@ -249,9 +252,9 @@ def default_threads(nodes: int) -> int:
     return max(1, min(cpus, nodes // NODES_PER_THREAD))
 
 
-def _history_row(lib, handle, mesh: CupMesh, laws: Sequence[str], geometry: int, cycles_per_period: float) -> dict:
-    """The history row of the cycle just booked (hipwear.model.longterm.history_row)."""
-    maps = _read_maps(lib, handle, mesh.size)
+def _history_row(lib, handle, maps: dict, mesh: CupMesh, laws: Sequence[str], geometry: int,
+                 cycles_per_period: float) -> dict:
+    """The history row of the cycle just booked (hipwear.model.longterm.history_row), from its maps."""
     pick = [list(BUILTIN_LAWS).index(x) for x in laws]
     real = float(lib.hw_lib_cycles(handle)) * cycles_per_period
     return history_row(real, maps["wear"][pick], maps["creep"], geometry, laws, mesh.area)
