@@ -283,9 +283,9 @@ def _connect(scheduler: str, timeout_s: float = 10.0):
 #: a LocalCluster is started only for a sweep whose cases would take longer than this in this process
 #: [s]: starting one (worker processes, hipwear imported in each) took 3-4 s on 2 cores here
 CLUSTER_WORTH_S = 30.0
-#: the cost of a node-step assumed in that estimate [s]: the native core's measured 25-75 ns on the
-#: 2 to 0.5 deg meshes of docs/benchmarks.md, taken at its slow end
-NODE_STEP_S = 75e-9
+#: the cost of a node-step assumed in that estimate [s]: simulate on the native core measured 19-24 ns
+#: (one thread, 2 to 0.5 deg meshes) in docs/benchmarks.md's run, taken at twice that for slower machines
+NODE_STEP_S = 40e-9
 
 
 def estimated_seconds(tasks: list[dict]) -> float:
