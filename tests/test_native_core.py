@@ -208,6 +208,32 @@ def test_the_native_core_gives_the_same_bits_on_any_number_of_threads(activity, 
                 assert np.array_equal(np.asarray(a), np.asarray(b), equal_nan=True), (activity, k)
 
 
+def test_a_kept_accumulator_reset_runs_as_a_fresh_one(monkeypatch):
+    """A second run of the same parameters reuses the first's accumulator (hw_lib_reset: the run state as
+    at hw_lib_open, the set-up kept): every output the same bits as a freshly opened one, for runs that
+    booked, warned, crept and slid out of contact; runs on more than one thread are not kept."""
+    cases = [("iso14242-1", {"mesh_resolution": "3 deg"}),
+             ("opensim-gait2392-walk", {"mesh_resolution": "3 deg", "creep": True, "cross_shear_definition": "relative"}),
+             ("iso14242-1", {"mesh_resolution": "3 deg", "cup_inclination": "60 deg", "cup_coverage": "80 deg"})]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for activity, prm in cases:
+            act, params = hw.load_activity(activity), hw.Parameters(**prm)
+            monkeypatch.setattr(native_core, "KEEP", 0)
+            fresh = hw.simulate(act, params, backend="native", threads=1, cycles_simulated=2)
+            assert not native_core._KEPT
+            monkeypatch.setattr(native_core, "KEEP", 2)
+            hw.simulate(act, params, backend="native", threads=1)   # kept after it
+            assert len(native_core._KEPT) == 1
+            again = hw.simulate(act, params, backend="native", threads=1, cycles_simulated=2)
+            assert again.warnings == fresh.warnings and again.history == fresh.history
+            for a, b in zip(_arrays(fresh), _arrays(again)):
+                assert np.array_equal(np.asarray(a), np.asarray(b), equal_nan=True), activity
+            n = len(native_core._KEPT)
+            hw.simulate(act, params, backend="native", threads=2)
+            assert len(native_core._KEPT) <= n   # a run of two threads is closed, not kept
+
+
 def test_threads_is_checked_and_defaults_to_one_below_a_large_mesh():
     from hipwear.errors import ParameterError
     for bad in (0, 17, 1.5, True, "2"):

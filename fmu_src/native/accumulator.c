@@ -95,12 +95,44 @@ int hw_accumulator_init(hw_accumulator *a, const hw_params *p, double cycles_per
         return -1;
     }
     for (size_t i = 0; i < n; i++) s->rim_band[i] = s->mesh.theta[i] > s->mesh.coverage - 1.5 * p->mesh_resolution;
+    hw_accumulator_reset(a, 0);   /* the arrays are zero already */
+    return 0;
+}
+
+/* the run as it begins: nothing integrated, booked or said; the set-up (mesh, contact model, arrays)
+ * kept. zero_arrays: clear what earlier steps wrote (0 right after init: calloc's zeros) */
+void hw_accumulator_reset(hw_accumulator *a, int zero_arrays) {
+    size_t n = (size_t)a->setup.mesh.n;
+    hw_run_state *run = &a->run;
+    if (zero_arrays) {
+        memset(a->cycle.integrals, 0, sizeof(double) * 6 * n);
+        memset(a->cycle.touched, 0, n);
+        memset(run->wear_depth, 0, sizeof(double) * HW_N_LAWS * n);
+        double *maps[] = {run->geometry_depth, run->creep_depth, run->last_cs, run->last_p_mean, run->last_sliding,
+                          run->last_pv};
+        for (size_t k = 0; k < sizeof maps / sizeof maps[0]; k++) memset(maps[k], 0, sizeof(double) * n);
+        memset(run->last_touched, 0, n);
+    }
+    hw_cycle_integrals cy = a->cycle;
+    memset(&a->cycle, 0, sizeof a->cycle);
+    a->cycle.integrals = cy.integrals;
+    a->cycle.touched = cy.touched;
+    hw_run_state kept = *run;
+    memset(run, 0, sizeof *run);
+    run->wear_depth = kept.wear_depth;
+    run->geometry_depth = kept.geometry_depth;
+    run->creep_depth = kept.creep_depth;
+    run->last_cs = kept.last_cs;
+    run->last_p_mean = kept.last_p_mean;
+    run->last_sliding = kept.last_sliding;
+    run->last_pv = kept.last_pv;
+    run->last_touched = kept.last_touched;
+    memset(&a->closed, 0, sizeof a->closed);
     for (int k = 0; k < 3; k++) run->current.contact_centre[k] = NAN;
-    run->cycle_started = s->cycle_mode == HW_MODE_PERIOD;
+    run->cycle_started = a->setup.cycle_mode == HW_MODE_PERIOD;
     run->load_min = INFINITY;
     run->load_max = -INFINITY;
     run->last_strike = NAN;
-    return 0;
 }
 
 void hw_accumulator_free(hw_accumulator *a) {

@@ -229,6 +229,7 @@ double hw_cross_shear_mean(const hw_accumulator *a);
 int hw_accumulator_init(hw_accumulator *a, const hw_params *p, double cycles_per_period, const char *geometry_law,
                         char *err);
 void hw_accumulator_free(hw_accumulator *a);
+void hw_accumulator_reset(hw_accumulator *a, int zero_arrays);   /* the run as it begins, set-up kept */
 int hw_accumulator_step(hw_accumulator *a, double dt, const double load[3], const double omega[3], int new_cycle,
                         int *closed, char *err);
 int hw_accumulator_probe(const hw_accumulator *a, const double load[3], hw_step_state *out, char *err);

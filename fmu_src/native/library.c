@@ -134,7 +134,7 @@ static void lib_notice(void *env, const char *text) {
 }
 
 /* the interface's own version: the Python side refuses a library of another layout */
-HW_LIB_API int hw_lib_abi(void) { return 3; }
+HW_LIB_API int hw_lib_abi(void) { return 4; }
 HW_LIB_API int hw_lib_laws(void) { return HW_N_LAWS; }
 HW_LIB_API int hw_lib_variables(void) { return HW_N_VARIABLES; }
 
@@ -197,6 +197,13 @@ HW_LIB_API void hw_lib_close(hw_lib *l) {
 #endif
     hw_accumulator_free(&l->acc);
     free(l);
+}
+
+/* the run as it began at hw_lib_open (nothing stepped, no notice said), its mesh, contact model, arrays
+ * and threads kept: a second run of the same parameters without building them again */
+HW_LIB_API void hw_lib_reset(hw_lib *l) {
+    hw_accumulator_reset(&l->acc, 1);
+    l->n_notes = 0;
 }
 
 HW_LIB_API int hw_lib_nodes(const hw_lib *l) { return l->acc.setup.mesh.n; }

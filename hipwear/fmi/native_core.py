@@ -35,7 +35,7 @@ from ..model.parameters import Parameters
 from ..model.simulation import set_native_core
 
 #: the interface version library.c states (hw_lib_abi)
-ABI = 3
+ABI = 4
 TRACE, REPORT, MSG = 10, 5, 1024
 
 _LIB: ctypes.CDLL | None = None
@@ -82,6 +82,7 @@ def _declare(h: ctypes.CDLL) -> None:
     h.hw_lib_pow.argtypes = [i, dp, d, dp, i]
     h.hw_lib_threads.restype = i
     h.hw_lib_threads.argtypes = [p, i]
+    h.hw_lib_reset.argtypes = [p]
 
 
 def library() -> ctypes.CDLL | None:
@@ -206,14 +207,23 @@ def run(params: Parameters, laws: Sequence[str], cycles_per_period: float, geome
     contact = make_contact_model(params)
     reals, bools, texts, _keep = _values(params)
     err = ctypes.create_string_buffer(MSG)
-    handle = lib.hw_lib_open(_ptr(reals), _ptr(bools, ctypes.c_int), texts, float(cycles_per_period),
-                             geometry_law.encode(), err)
+    want = default_threads(mesh.size) if threads is None else int(threads)
+    key = b"\0".join([reals.tobytes(), bools.tobytes(), *(t or b"" for t in texts), repr(cycles_per_period).encode(),
+                      geometry_law.encode()])
+    with _KEPT_LOCK:
+        handle = _KEPT.pop(key, None) if want == 1 else None
+    if handle:
+        lib.hw_lib_reset(handle)   # the run as it began at hw_lib_open, its set-up kept
+    else:
+        handle = lib.hw_lib_open(_ptr(reals), _ptr(bools, ctypes.c_int), texts, float(cycles_per_period),
+                                 geometry_law.encode(), err)
     if not handle:
         return "the native core refused the run: " + err.value.decode("utf-8", "replace")
+    keep = False
     try:
         if lib.hw_lib_nodes(handle) != mesh.size:
             return f"the native core's mesh has {lib.hw_lib_nodes(handle)} nodes, the Python core's {mesh.size}"
-        lib.hw_lib_threads(handle, default_threads(mesh.size) if threads is None else int(threads))
+        one = lib.hw_lib_threads(handle, want) == 1
         steps = len(dts)
         dt = np.ascontiguousarray(dts, dtype=float)
         ld = np.ascontiguousarray(loads, dtype=float).reshape(steps, 3)
@@ -232,9 +242,43 @@ def run(params: Parameters, laws: Sequence[str], cycles_per_period: float, geome
                 history.append(_history_row(lib, handle, maps, mesh, laws, geometry, cycles_per_period))
             if progress is not None:
                 progress((k + 1) * steps, int(cycles_simulated) * steps)
-        return NativeRun(params, laws, mesh, lib, handle, history, {"trace": trace, "report": report}, contact, maps)
+        out = NativeRun(params, laws, mesh, lib, handle, history, {"trace": trace, "report": report}, contact, maps)
+        keep = one
+        return out
     finally:
-        lib.hw_lib_close(handle)
+        _release(lib, handle, key if keep else None)
+
+
+#: accumulators kept for a next run of the same parameters (hw_lib_reset instead of building the mesh,
+#: contact model and arrays again), the last KEEP of them; only those of one thread, so that no thread
+#: outlives a run (a fork finds none), and none across a fork
+KEEP = 2
+_KEPT: dict[bytes, int] = {}
+_KEPT_LOCK = threading.Lock()
+
+
+def _release(lib, handle: int, key: bytes | None) -> None:
+    """Keep a finished run's accumulator under `key` (None: close it), closing the oldest kept past KEEP."""
+    drop = [handle] if key is None else []
+    with _KEPT_LOCK:
+        if key is not None:
+            if key in _KEPT:
+                drop.append(_KEPT.pop(key))
+            _KEPT[key] = handle
+            while len(_KEPT) > KEEP:
+                drop.append(_KEPT.pop(next(iter(_KEPT))))
+    for h in drop:
+        lib.hw_lib_close(h)
+
+
+def _forget_kept() -> None:   # in a forked child: the parent's accumulators are not this process's to reuse
+    global _KEPT_LOCK
+    _KEPT.clear()
+    _KEPT_LOCK = threading.Lock()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_kept)
 
 
 #: nodes a thread is given at least before a run takes a second one: below, the threads' hand-over each
