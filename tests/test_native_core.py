@@ -213,7 +213,8 @@ def test_a_kept_accumulator_reset_runs_as_a_fresh_one(monkeypatch):
     at hw_lib_open, the set-up kept): every output the same bits as a freshly opened one, for runs that
     booked, warned, crept and slid out of contact; runs on more than one thread are not kept."""
     cases = [("iso14242-1", {"mesh_resolution": "3 deg"}),
-             ("opensim-gait2392-walk", {"mesh_resolution": "3 deg", "creep": True, "cross_shear_definition": "relative"}),
+             ("opensim-gait2392-walk", {"mesh_resolution": "3 deg", "creep": True,
+                                        "cross_shear_definition": "relative"}),
              ("iso14242-1", {"mesh_resolution": "3 deg", "cup_inclination": "60 deg", "cup_coverage": "80 deg"})]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

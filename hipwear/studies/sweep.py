@@ -95,6 +95,19 @@ def run_case(task: dict) -> dict:
     return row
 
 
+def _local_cluster(distributed, workers: int):
+    """A LocalCluster of `workers` processes, one thread each, whose C library keeps its freed memory as
+    in this process: Dask's workers start with MALLOC_TRIM_THRESHOLD_ = 64 KiB, which hands every freed
+    array back to the system, so that each case's arrays fault their pages in again (a 1 deg case took
+    1.3-1.4 times as long so); the rest of Dask's worker environment (one BLAS thread) is kept."""
+    import dask
+    environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ", {}))
+    environ.pop("MALLOC_TRIM_THRESHOLD_", None)
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
+        return distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                        dashboard_address=None)
+
+
 def warm_worker() -> str:
     """What every case needs, loaded once in a worker process before its first case (the package's model,
     the activities, the native core: compiled or taken from the cache), by one tiny run (15 deg mesh, 8
@@ -371,8 +384,7 @@ def run_sweep(path: str | Path, output: str | Path = "out/sweep", scheduler: str
                 else:
                     distributed = require("dask.distributed", "sweep",
                                           "sweeps on Dask (use --scheduler serial without it)")
-                    cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                                       dashboard_address=None)
+                    cluster = _local_cluster(distributed, workers)
                     client = own = distributed.Client(cluster)
             try:
                 from dask.distributed import as_completed
