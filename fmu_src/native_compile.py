@@ -167,7 +167,8 @@ def _binaries(sources: list[Path], tmp: Path, name: str, fmi: int, windows: bool
             jobs[f"binaries/{t.platform}/{name}{ext}"] = pool.submit(compile_shared, sources, folder / f"{name}{ext}",
                                                                      t.command, t.windows)
         from concurrent.futures import as_completed
-        for done, _ in enumerate(as_completed(jobs.values()), 1):
+        for done, job in enumerate(as_completed(jobs.values()), 1):
+            job.result()   # a compiler's failure is said as it comes, never after a progress line counting it
             if progress is not None:
                 progress(done, len(jobs))
         out: dict[str, Path] = {key: job.result() for key, job in jobs.items()}
