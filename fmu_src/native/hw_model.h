@@ -116,6 +116,10 @@ void hw_pow_shape_path(const double *base, int n, double e, double *out, int pat
 void hw_patch_nodes(const hw_mesh *m, const double u[3], int shape, double cos_max, double s2max, double exponent,
                     int path, const hw_parallel *par, hw_contact_nodes *out);
 void hw_nodes_pressure(hw_contact_nodes *cn, int shape, double p_max, double cos_max);
+/* a loaded node's pressure [Pa] from its shape w (hw_patch_nodes): base.power_law_pressure, linear_pressure */
+static inline double hw_shape_pressure(int shape, double p_max, double w, double cos_max) {
+    return shape == HW_SHAPE_POWER ? p_max * w : p_max * w / (1.0 - cos_max);
+}
 void hw_field_nodes(const double *field_p, int n, hw_contact_nodes *out);
 double hw_integrate_kernel(const hw_mesh *m, const double y[27], const hw_contact_nodes *cn, int weighting,
                            int relative, double friction, double h, int path, const hw_parallel *par,

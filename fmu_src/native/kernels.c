@@ -218,10 +218,10 @@ void hw_patch_nodes(const hw_mesh *m, const double u[3], int shape, double cos_m
     if (shape == HW_SHAPE_POWER) run_parts(par, pow_part, &job);
 }
 
-/* the loaded nodes' pressure [Pa] for the patch's p_max: base.power_law_pressure, base.linear_pressure */
+/* the loaded nodes' pressure [Pa] for the patch's p_max */
 void hw_nodes_pressure(hw_contact_nodes *cn, int shape, double p_max, double cos_max) {
     for (int j = 0; j < cn->n; j++)
-        cn->p[j] = shape == HW_SHAPE_POWER ? p_max * cn->shape[j] : p_max * cn->shape[j] / (1.0 - cos_max);
+        cn->p[j] = hw_shape_pressure(shape, p_max, cn->shape[j], cos_max);
 }
 
 /* the nodes a field model loads (p > 0), in node order */

@@ -113,9 +113,7 @@ void hw_rim_rule(const hw_setup *s, const hw_contact_nodes *nodes, hw_patch *pat
     for (int j = 0; j < nodes->n; j++) {
         int i = nodes->index[j];
         const double *nn = m->normal + 3 * i;
-        double w = nodes->shape[j];
-        double p = s->contact.shape == HW_SHAPE_POWER ? patch->p_max * w : patch->p_max * w / (1.0 - cos_max);
-        double pa = p * m->area[i];
+        double pa = hw_shape_pressure(s->contact.shape, patch->p_max, nodes->shape[j], cos_max) * m->area[i];
         cx += pa * nn[0];
         cy += pa * nn[1];
         cz += pa * nn[2];
