@@ -50,6 +50,18 @@ def test_mesh_basis_orthonormal_right_handed():
     assert np.all(m.normal @ m.frame[:, 2] > 0)
 
 
+def test_meshes_of_one_cap_turned_two_ways_share_its_cells_not_their_arrays():
+    """build keeps the last caps' cells (in the cup's own frame) and turns them by the cup's orientation:
+    the same cells, each mesh's own writable arrays, and the turned basis is the frame times the cap's."""
+    a = CupMesh.build(0.014, math.radians(4), 0.1, 0.7, "right")
+    b = CupMesh.build(0.014, math.radians(4), 0.3, 0.5, "right")
+    for name in ("theta", "phi", "area"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    np.testing.assert_allclose(a.normal @ a.frame, b.normal @ b.frame, atol=1e-15)   # cup-frame components
+    a.area[0] = -1.0   # a caller's write stays in its own mesh
+    assert b.area[0] > 0 and CupMesh.build(0.014, math.radians(4), 0.1, 0.7, "right").area[0] > 0
+
+
 def test_mirroring_is_an_involution_and_reflects_y():
     v = np.array([[1.0, 2.0, 3.0]])
     np.testing.assert_allclose(mirror_vectors(v), [[1, -2, 3]])

@@ -233,3 +233,26 @@ def test_a_small_sweep_runs_in_this_process_unless_workers_are_asked_for(tmp_pat
 def hw_coverage():
     import hipwear as hw
     return hw.Parameters().cup_coverage
+
+
+def test_hipwears_own_cluster_workers_run_without_the_profiler_and_malloc_trim(tmp_path):
+    """hipwear's LocalCluster (no dashboard to show a profile) starts its workers without Dask's statistical
+    profiler (a stack sample every 10 ms, taking the GIL from the case) and without MALLOC_TRIM_THRESHOLD_;
+    a sweep on it gives the serial rows, and its cases' clock counts no more than the whole run."""
+    import dask.distributed as distributed
+
+    import hipwear.studies.sweep as sw
+    cluster = sw._local_cluster(distributed, 1)
+    try:
+        with distributed.Client(cluster) as client:
+            seen = client.run(lambda: (os.environ.get("MALLOC_TRIM_THRESHOLD_"),
+                                       __import__("dask").config.get("distributed.worker.profile.enabled")))
+            assert list(seen.values()) == [(None, False)]
+            cfg = write(tmp_path, GRID.format(steps=20, n=2))
+            res = run_sweep(cfg, tmp_path / "own", client=client, quiet=True)
+    finally:
+        cluster.close()
+    ref = run_sweep(cfg, tmp_path / "serial", scheduler="serial", quiet=True)
+    assert res["results"] == ref["results"]
+    for r in (res, ref):
+        assert 0.0 < r["cases_seconds"] <= r["seconds"]

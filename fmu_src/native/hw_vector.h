@@ -48,13 +48,33 @@ static int HW_VEC(pow_block)(const double *in, double e, double *out, long long 
     return (bad[0] | bad[1] | bad[2] | bad[3]) != 0;
 }
 
-/* the nodes i..i+3: which have cos psi > cos_max about u (bit t for node i + t), their cos psi in c */
-static int HW_VEC(scan_block)(const double *basis, int n, int i, const double u[3], double cos_max, double *c) {
-    hw_vd b0 = HW_LOAD(basis + i), b1 = HW_LOAD(basis + n + i), b2 = HW_LOAD(basis + 2 * n + i);
-    hw_vd cv = b0 * u[0] + b1 * u[1] + b2 * u[2];   /* kernels.c's nn[0] u[0] + nn[1] u[1] + nn[2] u[2] */
-    hw_vl in = cv > cos_max;
-    HW_STORE(c, cv);
-    return (int)((in[0] & 1) | (in[1] & 2) | (in[2] & 4) | (in[3] & 8));
+/* hw_patch_nodes' list of the nodes [a, a + 4 m): those with cos psi > cos_max about u and, for the power
+ * law, a base above 0 (kernels.c's add_node, lane by lane), placed from k on with the base of their
+ * pressure's shape; returns the place after the last. Place k <= the node's own index is written for
+ * every node of a block that holds one (without a branch), so a part writes only its own places. */
+static int HW_VEC(scan_range)(const double *basis, int n, int a, int m, const double u[3], int shape, double cos_max,
+                              double s2max, int *index, double *base_out, int k) {
+    const double *r0 = basis, *r1 = basis + n, *r2 = basis + 2 * (size_t)n;
+    double base[4];
+    for (int i = a; i < a + 4 * m; i += 4) {
+        hw_vd cv = HW_LOAD(r0 + i) * u[0] + HW_LOAD(r1 + i) * u[1] + HW_LOAD(r2 + i) * u[2];   /* nn . u */
+        hw_vl in = cv > cos_max;
+        if (!(in[0] | in[1] | in[2] | in[3])) continue;   /* most blocks hold none */
+        hw_vd bv;
+        if (shape == HW_SHAPE_POWER) {
+            bv = 1.0 - (1.0 - cv * cv) / s2max;
+            in &= bv > 0.0;
+        } else {
+            bv = cv - cos_max;
+        }
+        HW_STORE(base, bv);
+        for (int t = 0; t < 4; t++) {
+            index[k] = i + t;
+            base_out[k] = base[t];
+            k += (int)(in[t] & 1);
+        }
+    }
+    return k;
 }
 
 /* node_rates for the four nodes i..i+3, pressure p[0..3], with the cross-shear not relative */
@@ -84,4 +104,20 @@ static void HW_VEC(rates_block)(const double *basis, int n, int i, const double 
     HW_STORE(ig + 3 * m, HW_LOAD(ig + 3 * m) + h * (iv1 * v1));
     HW_STORE(ig + 4 * m, HW_LOAD(ig + 4 * m) + h * (iv1 * v2));
     HW_STORE(ig + 5 * m, HW_LOAD(ig + 5 * m) + h * (inv * v2 * v2));
+}
+
+/* the rates of the listed nodes at places [a, b) of index (pressure p), the cross-shear not relative:
+ * four at a time where the list rises by one (four neighbouring nodes), node_rates elsewhere */
+static void HW_VEC(rates_range)(const double *basis, int n, const int *index, const double *p, int a, int b,
+                                const double y[27], int weighting, double friction, double h, double *integrals) {
+    for (int j = a; j < b;) {
+        int i = index[j];
+        if (j + 4 <= b && index[j + 3] == i + 3) {   /* the list rises: i..i+3 */
+            HW_VEC(rates_block)(basis, n, i, y, p + j, weighting, friction, h, integrals);
+            j += 4;
+            continue;
+        }
+        node_rates(basis, y, p[j], weighting, 0, friction, h, i, n, integrals);
+        j++;
+    }
 }

@@ -62,6 +62,31 @@ typedef long long hw_vlu __attribute__((vector_size(32), aligned(8), may_alias))
 #else
 #define HW_VSQRT(out, x) do { for (int t_ = 0; t_ < 4; t_++) (out)[t_] = sqrt((x)[t_]); } while (0)   /* lane by lane */
 #endif
+/* one node's rates, h times, into integrals (6 x n): kernels._numba_integrate_py's body */
+static inline void node_rates(const double *basis, const double y[27], double p, int weighting, int relative,
+                              double friction, double h, int i, int n, double *integrals) {
+    const double *b = basis + i;   /* row k: b[k n] */
+    double v1 = b[3 * n] * y[3 * 3 + 1], v2 = b[3 * n] * y[3 * 3 + 2];
+    for (int k = 4; k < 9; k++) {   /* hipwear.model.kernels.step_columns' order */
+        v1 += b[(size_t)k * n] * y[k * 3 + 1];
+        v2 += b[(size_t)k * n] * y[k * 3 + 2];
+    }
+    int in_contact = p > 0.0;
+    double speed = sqrt(v1 * v1 + v2 * v2);
+    double w;
+    if (weighting == HW_WEIGHT_SIMPLIFIED) w = (relative || in_contact) ? 1.0 : 0.0;
+    else if (weighting == HW_WEIGHT_PRESSURE) w = p;
+    else w = friction * p;
+    double inv = speed > 0.0 ? w / speed : 0.0;
+    integrals[i] += h * (p * speed);
+    if (in_contact) integrals[n + i] += h * speed;
+    integrals[2 * n + i] += h * p;
+    double iv1 = inv * v1;
+    integrals[3 * n + i] += h * (iv1 * v1);
+    integrals[4 * n + i] += h * (iv1 * v2);
+    integrals[5 * n + i] += h * (inv * v2 * v2);
+}
+
 #define HW_VEC(name) name##_baseline
 #include "hw_vector.h"
 #undef HW_VEC
@@ -175,18 +200,15 @@ static void scan_part(void *ctx, int part, int parts) {
     const double *u = job->u;
     int n = m->n, a = part_start(n, part, parts), b = part_start(n, part + 1, parts), k = a, i = a;
     hw_contact_nodes *out = job->out;
-    double c[4];
 #if defined(HW_VECTORS)
-    for (; i + 4 <= b; i += 4) {   /* four nodes at a time; most blocks hold none */
-        int in = HW_PICK(job->path, scan_block)(m->basis, n, i, u, job->cos_max, c);
-        for (int t = 0; in && t < 4; t++)
-            if (in & (1 << t)) k = add_node(out, k, i + t, c[t], job->shape, job->cos_max, job->s2max);
-    }
+    k = HW_PICK(job->path, scan_range)(m->basis, n, a, (b - a) / 4, u, job->shape, job->cos_max, job->s2max,
+                                       out->index, out->shape, k);
+    i = a + (b - a) / 4 * 4;
 #endif
     for (; i < b; i++) {
         const double *nn = m->normal + 3 * i;
-        c[0] = nn[0] * u[0] + nn[1] * u[1] + nn[2] * u[2];
-        if (c[0] > job->cos_max) k = add_node(out, k, i, c[0], job->shape, job->cos_max, job->s2max);
+        double c = nn[0] * u[0] + nn[1] * u[1] + nn[2] * u[2];
+        if (c > job->cos_max) k = add_node(out, k, i, c, job->shape, job->cos_max, job->s2max);
     }
     job->count[part] = k - a;
 }
@@ -236,31 +258,6 @@ void hw_field_nodes(const double *field_p, int n, hw_contact_nodes *out) {
     out->n = k;
 }
 
-/* one node's rates, h times, into integrals (6 x n): kernels._numba_integrate_py's body */
-static inline void node_rates(const double *basis, const double y[27], double p, int weighting, int relative,
-                              double friction, double h, int i, int n, double *integrals) {
-    const double *b = basis + i;   /* row k: b[k n] */
-    double v1 = b[3 * n] * y[3 * 3 + 1], v2 = b[3 * n] * y[3 * 3 + 2];
-    for (int k = 4; k < 9; k++) {   /* hipwear.model.kernels.step_columns' order */
-        v1 += b[(size_t)k * n] * y[k * 3 + 1];
-        v2 += b[(size_t)k * n] * y[k * 3 + 2];
-    }
-    int in_contact = p > 0.0;
-    double speed = sqrt(v1 * v1 + v2 * v2);
-    double w;
-    if (weighting == HW_WEIGHT_SIMPLIFIED) w = (relative || in_contact) ? 1.0 : 0.0;
-    else if (weighting == HW_WEIGHT_PRESSURE) w = p;
-    else w = friction * p;
-    double inv = speed > 0.0 ? w / speed : 0.0;
-    integrals[i] += h * (p * speed);
-    if (in_contact) integrals[n + i] += h * speed;
-    integrals[2 * n + i] += h * p;
-    double iv1 = inv * v1;
-    integrals[3 * n + i] += h * (iv1 * v1);
-    integrals[4 * n + i] += h * (iv1 * v2);
-    integrals[5 * n + i] += h * (inv * v2 * v2);
-}
-
 typedef struct {
     const hw_mesh *m;
     const double *y;
@@ -289,20 +286,14 @@ static void rates_part(void *ctx, int part, int parts) {
         }
         return;
     }
-    int b = part_start(cn->n, part + 1, parts);
-    for (int j = part_start(cn->n, part, parts); j < b;) {
-        int i = cn->index[j];
+    int a = part_start(cn->n, part, parts), b = part_start(cn->n, part + 1, parts);
 #if defined(HW_VECTORS)
-        if (j + 4 <= b && cn->index[j + 3] == i + 3) {   /* the list rises: i..i+3 */
-            HW_PICK(job->path, rates_block)(basis, n, i, job->y, cn->p + j, job->weighting, job->friction, job->h,
-                                            job->integrals);
-            j += 4;
-            continue;
-        }
+    HW_PICK(job->path, rates_range)(basis, n, cn->index, cn->p, a, b, job->y, job->weighting, job->friction, job->h,
+                                    job->integrals);
+#else
+    for (int j = a; j < b; j++)
+        node_rates(basis, job->y, cn->p[j], job->weighting, 0, job->friction, job->h, cn->index[j], n, job->integrals);
 #endif
-        node_rates(basis, job->y, cn->p[j], job->weighting, 0, job->friction, job->h, i, n, job->integrals);
-        j++;
-    }
 }
 
 /* Add h * rates to integrals (6 x n) in place for the loaded nodes cn (every node where the

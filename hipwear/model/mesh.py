@@ -82,28 +82,11 @@ class CupMesh:
     def build(cls, radius: float, resolution: float, anteversion: float = 0.0,
               inclination: float = 0.0, side: str = "left", coverage: float = math.pi / 2) -> "CupMesh":
         """Mesh the cap of `radius` [m] with cells about `resolution` [rad] wide."""
-        n_bands = max(1, math.ceil(coverage / resolution - 1e-9))
-        dtheta = coverage / n_bands
-        thetas, phis, areas = [], [], []
-        for j in range(n_bands):
-            ta, tb = j * dtheta, (j + 1) * dtheta
-            tm = 0.5 * (ta + tb)
-            n_phi = max(3, round(2 * math.pi * math.sin(tm) / dtheta))
-            dphi = 2 * math.pi / n_phi
-            thetas.append(np.full(n_phi, tm))
-            phis.append((np.arange(n_phi) + 0.5) * dphi)
-            areas.append(np.full(n_phi, radius**2 * (math.cos(ta) - math.cos(tb)) * dphi))
-        theta = np.concatenate(thetas)
-        phi = np.concatenate(phis)
-        area = np.concatenate(areas)
-        st, ct, sp, cp = np.sin(theta), np.cos(theta), np.sin(phi), np.cos(phi)
-        n_loc = np.column_stack([st * cp, st * sp, ct])
-        t1_loc = np.column_stack([ct * cp, ct * sp, -st])
-        t2_loc = np.column_stack([-sp, cp, np.zeros_like(sp)])
+        theta, phi, area, n_loc, t1_loc, t2_loc = _cap(radius, resolution, coverage)
         frame = cup_frame(anteversion, inclination, side)
         normal, t1, t2 = (_rotate(a, frame) for a in (n_loc, t1_loc, t2_loc))
         basis = np.ascontiguousarray(np.hstack([normal, t1, t2]))
-        return cls(radius, coverage, normal, t1, t2, area, theta, phi, frame, basis)
+        return cls(radius, coverage, normal, t1, t2, area.copy(), theta.copy(), phi.copy(), frame, basis)
 
     @classmethod
     def for_parameters(cls, params) -> "CupMesh":  # params: hipwear.model.parameters.Parameters
@@ -112,6 +95,35 @@ class CupMesh:
         geometry = (params.cup_radius, params.mesh_resolution, params.cup_anteversion, params.cup_inclination,
                     params.side, params.cup_coverage)
         return _shared_mesh(*geometry) if cls is CupMesh else cls.build(*geometry)
+
+
+@lru_cache(maxsize=2)
+def _cap(radius: float, resolution: float, coverage: float) -> tuple[NDArray[np.float64], ...]:
+    """The cap's cells in the cup's own frame, before the cup's orientation turns them: theta, phi,
+    area, and the normal and tangents as cup-frame components (read-only; kept for the last two
+    caps asked, so that cases that turn the cup, a sweep over its inclination say, mesh it once)."""
+    n_bands = max(1, math.ceil(coverage / resolution - 1e-9))
+    dtheta = coverage / n_bands
+    thetas, phis, areas = [], [], []
+    for j in range(n_bands):
+        ta, tb = j * dtheta, (j + 1) * dtheta
+        tm = 0.5 * (ta + tb)
+        n_phi = max(3, round(2 * math.pi * math.sin(tm) / dtheta))
+        dphi = 2 * math.pi / n_phi
+        thetas.append(np.full(n_phi, tm))
+        phis.append((np.arange(n_phi) + 0.5) * dphi)
+        areas.append(np.full(n_phi, radius**2 * (math.cos(ta) - math.cos(tb)) * dphi))
+    theta = np.concatenate(thetas)
+    phi = np.concatenate(phis)
+    area = np.concatenate(areas)
+    st, ct, sp, cp = np.sin(theta), np.cos(theta), np.sin(phi), np.cos(phi)
+    n_loc = np.column_stack([st * cp, st * sp, ct])
+    t1_loc = np.column_stack([ct * cp, ct * sp, -st])
+    t2_loc = np.column_stack([-sp, cp, np.zeros_like(sp)])
+    out = (theta, phi, area, n_loc, t1_loc, t2_loc)
+    for a in out:
+        a.setflags(write=False)
+    return out
 
 
 @lru_cache(maxsize=4)

@@ -103,7 +103,8 @@ def _local_cluster(distributed, workers: int):
     import dask
     environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ", {}))
     environ.pop("MALLOC_TRIM_THRESHOLD_", None)
-    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ,
+                          "distributed.worker.profile.enabled": False}):
         return distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                         dashboard_address=None)
 
@@ -325,7 +326,8 @@ def estimated_seconds(tasks: list[dict]) -> float:
 def run_sweep(path: str | Path, output: str | Path = "out/sweep", scheduler: str | None = None,
               workers: int | None = None, client=None, quiet: bool = False) -> dict:
     """Run (or resume) a sweep; returns {"results": rows, "computed": n, "skipped": n, "seconds": the
-    whole run's wall time [s], "cases_seconds": the cases' own (after a cluster is up) [s], ...}.
+    whole run's wall time [s], "cases_seconds": the cases' own (from the first case's start, after a
+    cluster is up, to the last case's row; a cluster's shut-down not counted) [s], ...}.
 
     Every case is checked before any runs. A case that appears twice in the design (a Sobol or
     table design may repeat a point) is computed once and has one row. The output folder keeps a
@@ -366,6 +368,7 @@ def run_sweep(path: str | Path, output: str | Path = "out/sweep", scheduler: str
     workers = workers or 2
     computed = 0
     t_cases = time.perf_counter()   # reset where a cluster is started: the cases' clock
+    t_last = t_cases                # where the last case's row was written
     bar = (lambda done, total: None) if quiet else Progress(unit="cases")   # a bar on a terminal only
     notes: list[str] = []   # the cases' warnings, gathered from the workers
     try:
@@ -374,6 +377,7 @@ def run_sweep(path: str | Path, output: str | Path = "out/sweep", scheduler: str
                 row = run_case(t)
                 notes.extend(row.get(WARNINGS, []))
                 writer.write(row)
+                t_last = time.perf_counter()
                 computed += 1
                 bar(computed, len(todo))
         elif todo:
@@ -400,6 +404,7 @@ def run_sweep(path: str | Path, output: str | Path = "out/sweep", scheduler: str
                     seen.add(row["case_id"])
                     notes.extend(row.get(WARNINGS, []))
                     writer.write(row)
+                    t_last = time.perf_counter()
                     computed += 1
                     bar(computed, len(todo))
             finally:
@@ -414,7 +419,7 @@ def run_sweep(path: str | Path, output: str | Path = "out/sweep", scheduler: str
     rows = sorted(read_results(results_path, fields), key=lambda r: int(r["case_index"]))
     now = time.perf_counter()
     summary = {"results": rows, "computed": computed, "skipped": len(done), "seconds": now - t0,
-               "cases_seconds": now - t_cases,
+               "cases_seconds": max(t_last - t_cases, 0.0),
                "path": results_path, "repeated": dup,
                "warnings": {text: notes.count(text) for text in dict.fromkeys(notes)}}
     if sweep.method in ("sobol", "morris") and len(rows) == len(unique):
