@@ -235,14 +235,17 @@ def hw_coverage():
     return hw.Parameters().cup_coverage
 
 
-def test_hipwears_own_cluster_workers_run_without_the_profiler_and_malloc_trim(tmp_path):
+def test_hipwears_own_cluster_workers_run_without_the_profiler_and_malloc_trim(tmp_path, monkeypatch):
     """hipwear's LocalCluster (no dashboard to show a profile) starts its workers without Dask's statistical
-    profiler (a stack sample every 10 ms, taking the GIL from the case) and without MALLOC_TRIM_THRESHOLD_;
-    a sweep on it gives the serial rows, and its cases' clock counts no more than the whole run."""
+    profiler (a stack sample every 10 ms, taking the GIL from the case) and without MALLOC_TRIM_THRESHOLD_,
+    leaving none in this process; a sweep on it gives the serial rows, and its cases' clock counts no more
+    than the whole run."""
     import dask.distributed as distributed
 
     import hipwear.studies.sweep as sw
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)   # left by the module's plain Dask cluster
     cluster = sw._local_cluster(distributed, 1)
+    assert "MALLOC_TRIM_THRESHOLD_" not in os.environ
     try:
         with distributed.Client(cluster) as client:
             seen = client.run(lambda: (os.environ.get("MALLOC_TRIM_THRESHOLD_"),

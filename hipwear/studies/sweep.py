@@ -99,7 +99,11 @@ def _local_cluster(distributed, workers: int):
     """A LocalCluster of `workers` processes, one thread each, whose C library keeps its freed memory as
     in this process: Dask's workers start with MALLOC_TRIM_THRESHOLD_ = 64 KiB, which hands every freed
     array back to the system, so that each case's arrays fault their pages in again (a 1 deg case took
-    1.3-1.4 times as long so); the rest of Dask's worker environment (one BLAS thread) is kept."""
+    1.3-1.4 times as long so); the rest of Dask's worker environment (one BLAS thread) is kept. (Dask's
+    workers inherit a variable already in this process's environment, as Dask's own clusters leave
+    MALLOC_TRIM_THRESHOLD_ behind in the process that started them; this one leaves none.) Dask's
+    statistical profiler is off in them: it samples the case's thread every 10 ms, taking the GIL,
+    for a dashboard that this cluster does not have."""
     import dask
     environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ", {}))
     environ.pop("MALLOC_TRIM_THRESHOLD_", None)
