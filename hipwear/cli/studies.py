@@ -67,6 +67,7 @@ def cmd_daily_life(args) -> int:
     from ..citations import collect, formatted
     from ..studies.clinical import CONVENTIONAL_UHMWPE_RATES
     from ..io.output import write_json
+    from ..model.sums import weighted_sum
     from ..studies.plots import bars_figure, wear_maps_figure
     _check_outputs(args, folders=("output",))
     if args.fmu:
@@ -91,7 +92,7 @@ def cmd_daily_life(args) -> int:
             groups.append(Path(name).stem)
             d = res.depth[name][law] / res.years
             h.append(1e3 * float(d.max()))
-            v.append(1e9 * float(d @ res.mesh.area))
+            v.append(1e9 * weighted_sum(d, res.mesh.area))
     bars_figure(labels, h, v, out / "daily-life_bars.png", title="wear per year by activity", per="year",
                 cases=groups, reference_lines=[(1e3 * r.rate, f"clinical {1e3 * r.rate:.2f} mm/year [{r.key}]")
                                                for r in CONVENTIONAL_UHMWPE_RATES])

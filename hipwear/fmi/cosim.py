@@ -17,6 +17,7 @@ from ..model.activity import Activity
 from ..errors import FMURunError
 from .variables import CYCLE_INPUT, INPUT_NAMES, OUTPUT_NAMES
 from ..model.parameters import Parameters
+from ..model.sums import weighted_sum
 
 
 #: the most rows an input signal may have (fmpy's input, `hipwear fmu-input`'s file): about 300 MB of
@@ -153,7 +154,7 @@ def run_fmu_mix(fmu: str | Path, mix, params: Parameters | None = None, *, years
             for law in _map_laws(tab):
                 total[law] = total.get(law, 0.0) + tab.columns[f"wear_depth_m_{law}"]
     assert area is not None
-    return {"laws": {law: {"wear_volume_m3": float(d @ area), "wear_depth_max_m": float(d.max())}
+    return {"laws": {law: {"wear_volume_m3": weighted_sum(d, area), "wear_depth_max_m": float(d.max())}
                      for law, d in total.items()}, "per_activity_volume_m3": per_activity}
 
 

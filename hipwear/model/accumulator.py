@@ -57,6 +57,7 @@ from .limits import MAX_STEP_NODE_STEPS, longest_step, step_node_steps
 from .longterm import penetration
 from .mesh import CupMesh
 from .parameters import Parameters
+from .sums import weighted_sum
 from .state import STATE_CLASSES, CycleIntegrals, CycleResult, RunState, Setup, StepState, check_like
 from .step import dot3, integrate_clocked, integrate_marked, node_cosines, norm3, plan_step, rim_rule, validate_step
 
@@ -241,7 +242,7 @@ class WearAccumulator:
 
     def wear_volume(self, law: str) -> float:
         """Accumulated wear volume V [m^3] of a law."""
-        return float(self.wear_depth[self.law_index(law)] @ self.mesh.area)
+        return weighted_sum(self.wear_depth[self.law_index(law)], self.mesh.area)
 
     def references(self, activity_references: Sequence[str] = ()) -> list[str]:
         """Keys (hipwear.citations) of what this run rests on: the model and its frames, every law

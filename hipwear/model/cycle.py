@@ -10,6 +10,7 @@ from .cross_shear import cross_shear as cross_shear_closed_form
 from .laws import LawInputs
 from .longterm import book_cycle
 from .state import CycleIntegrals, CycleResult, RunState, Setup
+from .sums import weighted_sum
 
 
 def cycle_cross_shear(setup: Setup, cycle: CycleIntegrals) -> NDArray[np.float64]:
@@ -52,9 +53,9 @@ def cycle_result(prm, laws, area: NDArray[np.float64], cs: NDArray[np.float64], 
     outside: dict[str, float] = {}
     for law in laws:
         h = depth[law.name]
-        vol = float(np.einsum("i,i->", h, area))   # not BLAS: no threads woken to spin (longterm.history_row)
+        vol = weighted_sum(h, area)
         out = law.outside_validity(cs_eval, p_law) & touched
-        outside[law.name] = float(np.einsum("i,i->", h[out], area[out])) / vol if vol > 0 else 0.0
+        outside[law.name] = weighted_sum(h[out], area[out]) / vol if vol > 0 else 0.0
     tr = np.asarray(trace, dtype=float).reshape(-1, 10)
     return CycleResult(
         cross_shear=cs, pressure_mean=p_mean, sliding_distance=sliding, pressure_velocity=pv, touched=touched,
@@ -112,4 +113,4 @@ def cross_shear_mean(setup: Setup, last: CycleResult | None) -> float:
     if last is None or not last.touched.any():
         return 0.0
     a = setup.mesh.area[last.touched]
-    return float(last.cross_shear[last.touched] @ a / a.sum())
+    return weighted_sum(last.cross_shear[last.touched], a) / float(a.sum())

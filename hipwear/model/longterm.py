@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .creep import creep_depth
+from .sums import weighted_sums
 
 if TYPE_CHECKING:
     from .parameters import Parameters
@@ -60,9 +61,7 @@ def history_row(real: float, wear_depth: NDArray[np.float64], creep: NDArray[np.
     """A booked cycle's history row: the real cycles so far, V [m^3] and h_max [m] per law of the
     accumulated wear (laws x nodes), and the penetration of the geometry law with creep [m]."""
     total, creep_part = penetration(wear_depth[geometry], creep)
-    # einsum, not a BLAS product: OpenBLAS would wake its threads for a 20k-node mesh at every booked
-    # cycle, and they spin on the other cores after it
-    volumes, tops = np.einsum("ij,j->i", wear_depth, area), wear_depth.max(axis=1)
+    volumes, tops = weighted_sums(wear_depth, area), wear_depth.max(axis=1)
     return {"cycles": real, "wear_volume_m3": {x: float(volumes[k]) for k, x in enumerate(law_names)},
             "wear_depth_max_m": {x: float(tops[k]) for k, x in enumerate(law_names)},
             "penetration_total_m": total, "penetration_creep_m": creep_part}

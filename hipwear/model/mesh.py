@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .frames import cup_frame
+from .sums import in_frame
 
 
 def mesh_size(resolution: float, coverage: float = math.pi / 2) -> int:
@@ -75,7 +76,7 @@ class CupMesh:
 
     def projected(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Node coordinates on the cup's x_c - y_c plane [m] (for maps)."""
-        local = self.normal @ self.frame
+        local = in_frame(self.normal, self.frame)
         return self.radius * local[:, 0], self.radius * local[:, 1]
 
     @classmethod

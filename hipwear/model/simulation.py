@@ -29,6 +29,7 @@ from .limits import FIELD_SOLVE_ITERATIONS, check_run_work
 from .laws import BUILTIN_LAWS, get_law
 from .mesh import CupMesh, mesh_size
 from .parameters import Parameters
+from .sums import weighted_sum
 
 
 #: the declared default of cycle_period [s]: a value left there is taken to mean "the activity's"
@@ -112,7 +113,7 @@ class Result:
 
     def wear_volume(self, law: str) -> float:
         """V after `cycles` cycles [m^3]."""
-        return float(self.wear_depth(law) @ self.mesh.area)
+        return weighted_sum(self.wear_depth(law), self.mesh.area)
 
     def worn_through(self) -> list[str]:
         """Laws whose wear depth after `cycles` reaches the cup thickness somewhere."""
@@ -123,7 +124,7 @@ class Result:
         """Area-weighted mean CS over the nodes in contact [-] (an attribute, as cycle, cycles, laws)."""
         t = self.cycle.touched
         a = self.mesh.area[t]
-        return float(self.cycle.cross_shear[t] @ a / a.sum()) if t.any() else 0.0
+        return weighted_sum(self.cycle.cross_shear[t], a) / float(a.sum()) if t.any() else 0.0
 
     def table(self) -> list[dict]:
         """One flat record per law (SI), ready for pandas.DataFrame(res.table()) or csv.DictWriter: the

@@ -17,6 +17,7 @@ from .kernels import numpy_rates, step_columns
 from .kinematics import step_matrix
 from .cycle import clear_cycle, close_cycle
 from .limits import CYCLE_END_TOLERANCE, MAX_CYCLE_DURATION, MAX_CYCLE_STEPS, MAX_LOAD, MAX_OMEGA
+from .sums import resultant
 from .state import CycleIntegrals, RunState, Setup, StepPlan, StepRates, StepState
 
 
@@ -108,8 +109,7 @@ def rim_rule(setup: Setup, patch: Patch, u: NDArray, f: float, from_pole: float)
     if from_pole + patch.psi_max <= mesh.coverage or from_pole > mesh.coverage:
         return patch, None
     p = setup.contact.pressure(node_cosines(mesh.normal, u), patch)
-    pa = p * mesh.area     # the resultant summed node by node (numpy.cumsum: in order), as the native runtime
-    carried = dot3([float(np.cumsum(pa * mesh.normal[:, k])[-1]) for k in range(3)], u)
+    carried = dot3(resultant(p * mesh.area, mesh.normal), u)   # in node order, as the native runtime
     if carried <= 0.0:
         return patch, None
     return replace(patch, p_max=patch.p_max * f / carried), f - carried
@@ -157,7 +157,7 @@ def _field_contact(setup: Setup, run: RunState, plan: StepPlan) -> tuple[Patch, 
     patch = Patch(plan.f, float(p.max()), psi, float("nan"), ne)
     band = touching & setup.rim_band
     edge = bool(band.any())
-    rim = float(np.linalg.norm((p[band] * mesh.area[band]) @ mesh.normal[band])) if edge else 0.0
+    rim = norm3(resultant(p[band] * mesh.area[band], mesh.normal[band])) if edge else 0.0
     return patch, edge, rim
 
 
@@ -194,7 +194,7 @@ def record_step(setup: Setup, cycle: CycleIntegrals, run: RunState, plan: StepPl
                 carried = rates.carried
             else:
                 assert rates.p is not None
-                carried = (rates.p * mesh.area) @ mesh.normal
+                carried = resultant(rates.p * mesh.area, mesh.normal)
             rim = float(np.linalg.norm(plan.load - carried))
         _notices(setup, run, plan, patch, rim, bool(edge), time_in_step)
     run.current = StepState(time_in_step, f, patch.p_max, patch.psi_max, rates.area, bool(edge), rim,

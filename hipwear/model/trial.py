@@ -30,6 +30,7 @@ from .frames import mirror_axial_vectors, mirror_vectors
 from .limits import check_run_work
 from .mesh import CupMesh, mesh_size
 from .parameters import Parameters
+from .sums import weighted_sum
 
 #: a cycle start within this of a sample time [s] (plus 1e-6 of the step) is taken to be at it
 START_TOLERANCE = 1e-9
@@ -177,7 +178,7 @@ class TrialResult:
 
     def wear_volume(self, law: str) -> float:
         """V accumulated over the booked cycles [m^3]."""
-        return float(self._depth(law) @ self.mesh.area)
+        return weighted_sum(self._depth(law), self.mesh.area)
 
     def wear_depth_max(self, law: str) -> float:
         """h_max accumulated over the booked cycles [m]."""
@@ -231,7 +232,7 @@ def simulate_trial(trial: Trial, params: Parameters | None = None, *, laws: Sequ
             depth = {n: cycles_per_period * d for n, d in cyc.wear_depth.items()}
             start = float(tr.time[0]) + len(cycles) * params.cycle_period if mode == "period" else begun
             cycles.append(TrialCycle(start, acc.last_cycle_duration,
-                                     {n: float(d @ mesh.area) for n, d in depth.items()},
+                                     {n: weighted_sum(d, mesh.area) for n, d in depth.items()},
                                      {n: float(d.max()) for n, d in depth.items()}, acc.cross_shear_mean()))
         if mode != "period" and (closed or (acc.cycle_started and not was_started)):
             begun = float(tr.time[k])

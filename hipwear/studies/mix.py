@@ -40,6 +40,7 @@ from ..errors import HipwearError, HipwearWarning, ParameterError
 from ..model.limits import FIELD_SOLVE_ITERATIONS, check_run_work
 from ..model.mesh import CupMesh, mesh_size
 from ..model.parameters import Parameters
+from ..model.sums import weighted_sum
 from ..io.config import read_toml
 from ..io.files import resolve_in
 from ..model.simulation import Result, simulate
@@ -120,12 +121,12 @@ class MixResult:
         return float(self.wear_depth(law).max())
 
     def wear_volume(self, law: str) -> float:
-        return float(self.wear_depth(law) @ self.mesh.area)
+        return weighted_sum(self.wear_depth(law), self.mesh.area)
 
     def shares(self, law: str) -> dict[str, float]:
         """Each activity's share of the mix's wear volume [-]."""
         total = self.wear_volume(law)
-        return {a: (float(d[law] @ self.mesh.area) / total if total > 0 else 0.0) for a, d in self.depth.items()}
+        return {a: (weighted_sum(d[law], self.mesh.area) / total if total > 0 else 0.0) for a, d in self.depth.items()}
 
     def summary(self) -> dict:
         """JSON summary (SI; per year = after `years`, divided by `years`)."""
@@ -227,7 +228,7 @@ def _mix_long_term(mix: Mix, acts: dict[str, Activity], params: Parameters, mesh
             dts, loads, omegas = samples[name]
             for j in range(len(dts)):
                 acc.step(float(dts[j]), loads[j], omegas[j])
-        total = {law: float(np.sum([acc.wear_depth[i] for acc in accs.values()], axis=0) @ mesh.area)
+        total = {law: weighted_sum(np.sum([acc.wear_depth[i] for acc in accs.values()], axis=0), mesh.area)
                  for i, law in enumerate(first.law_names)}
         history.append({"years": (k + 1) * interval, "wear_volume_m3": total})
     depth = {name: {law: acc.wear_depth[i].copy() for i, law in enumerate(acc.law_names)}

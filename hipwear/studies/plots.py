@@ -12,6 +12,8 @@ from numpy.typing import NDArray
 from matplotlib.figure import Figure
 
 from ..io.files import atomic_write
+from ..model.step import node_cosines
+from ..model.sums import weighted_sum
 
 
 _TRIANGULATIONS: dict = {}
@@ -91,7 +93,7 @@ def contact_figure(mesh, cycle, path: str | Path, contact_model=None, title: str
     k = int(np.argmax(cycle.trace_load))
     if contact_model is not None and cycle.trace_load[k] > 0:
         u = cycle.trace_contact_centre[k] / mesh.radius
-        p = contact_model.pressure(mesh.normal @ u, contact_model.patch(float(cycle.trace_load[k])))
+        p = contact_model.pressure(node_cosines(mesh.normal, u), contact_model.patch(float(cycle.trace_load[k])))
         _map(axes[1], tri, p / 1e6, f"pressure at peak load {cycle.trace_load[k]:.0f} N", "p [MPa]", vmin=0.0)
     else:
         _map(axes[1], tri, cycle.pressure_mean / 1e6, "cycle-mean pressure", "p_mean [MPa]", vmin=0.0)
@@ -276,5 +278,5 @@ def figures_from_maps(maps_csv: str | Path, params, outdir: str | Path, per_mc: 
     area = tab.columns["area_m2"]
     laws = list(depth)
     paths.append(bars_figure(laws, [float(depth[x].max()) for x in laws],
-                             [1e9 * float((depth[x] / 1e3) @ area) for x in laws], out / "bars.png", title=title))
+                             [1e9 * weighted_sum(depth[x] / 1e3, area) for x in laws], out / "bars.png", title=title))
     return paths

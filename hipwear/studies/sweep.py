@@ -96,14 +96,11 @@ def run_case(task: dict) -> dict:
 
 
 def _local_cluster(distributed, workers: int):
-    """A LocalCluster of `workers` processes, one thread each, whose C library keeps its freed memory as
-    in this process: Dask's workers start with MALLOC_TRIM_THRESHOLD_ = 64 KiB, which hands every freed
-    array back to the system, so that each case's arrays fault their pages in again (a 1 deg case took
-    1.3-1.4 times as long so); the rest of Dask's worker environment (one BLAS thread) is kept. (Dask's
-    workers inherit a variable already in this process's environment, as Dask's own clusters leave
-    MALLOC_TRIM_THRESHOLD_ behind in the process that started them; this one leaves none.) Dask's
-    statistical profiler is off in them: it samples the case's thread every 10 ms, taking the GIL,
-    for a dashboard that this cluster does not have."""
+    """A LocalCluster of `workers` processes, one thread each, without Dask's MALLOC_TRIM_THRESHOLD_ =
+    64 KiB (it hands every freed array back to the system, so each case faults its pages in again: a 1
+    deg case took 1.3-1.4 times as long; a value already in this process's environment, as Dask's own
+    clusters leave one, is inherited) and without Dask's statistical profiler (it samples the case's
+    thread every 10 ms, taking the GIL, for a dashboard this cluster has not); one BLAS thread kept."""
     import dask
     environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ", {}))
     environ.pop("MALLOC_TRIM_THRESHOLD_", None)
