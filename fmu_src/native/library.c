@@ -3,8 +3,10 @@
  * hipwear.fmi.native_core compiles this file with the core (no FMI glue) into a shared library of the
  * host and calls it through ctypes: one accumulator per run (hw_lib_open), one call per simulated
  * cycle that steps it through the cycle's held samples and records each step's contact (hw_lib_cycle),
- * then the maps, the accumulated wear and the notices read back (hw_lib_maps, hw_lib_note). The
+ * or one call per part of a whole trial that steps it as simulate_trial does (hw_lib_trial), then the
+ * maps, the accumulated wear and the notices read back (hw_lib_maps, hw_lib_note). The
  * arithmetic is the FMU's: hw_accumulator_step, step for step. Units SI. */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -24,6 +26,7 @@
 #define HW_LIB_NOTES 16
 #define HW_LIB_TRACE 10   /* per step: time, load, p_max, psi_max, area, edge, rim load, centre x y z */
 #define HW_LIB_REPORT 5   /* per cycle: period, edge time, extrapolated time, nominal pressure, closed */
+#define HW_LIB_TRIAL (6 + 2 * HW_N_LAWS)   /* per trial step (hw_lib_trial) */
 
 #if defined(HW_LIB_POOL)
 /* the threads of one run (hw_lib_threads .. hw_lib_close): parts - 1 workers and the caller. A job is
@@ -134,7 +137,7 @@ static void lib_notice(void *env, const char *text) {
 }
 
 /* the interface's own version: the Python side refuses a library of another layout */
-HW_LIB_API int hw_lib_abi(void) { return 4; }
+HW_LIB_API int hw_lib_abi(void) { return 5; }
 HW_LIB_API int hw_lib_laws(void) { return HW_N_LAWS; }
 HW_LIB_API int hw_lib_variables(void) { return HW_N_VARIABLES; }
 
@@ -229,6 +232,50 @@ HW_LIB_API int hw_lib_cycle(hw_lib *l, int steps, const double *dt, const double
     double rep[HW_LIB_REPORT] = {a->closed.period, a->closed.edge_time, a->closed.extrap_time, a->closed.nominal,
                                  (double)closed_total};
     memcpy(report, rep, sizeof rep);
+    return closed_total;
+}
+
+/* set the run's clock [s] before its first step (a trial's first sample time: its notices name the trial's
+ * times, as WearAccumulator.run_state.time) */
+HW_LIB_API void hw_lib_clock(hw_lib *l, double t) { l->acc.run.time = t; }
+
+/* step through `steps` samples of a trial as hipwear.model.trial.simulate_trial does (dt [s], load [N] and
+ * omega [rad/s] as steps x 3; mark[k] nonzero: a cycle starts at step k, for cycle_mode 'master'). Row k
+ * of out (HW_LIB_TRIAL numbers) after step k: the cycles it closed, whether a cycle is running, the last
+ * cycle's length [s], the last cycle's area-weighted mean CS, the time in the running cycle and before the
+ * first [s], then for each law the last closed cycle's V [m^3] and h_max [m] of cycles_per_period times
+ * its depth (0 where the step closed none). Returns the cycles closed, or -1 with err (the step that failed
+ * changed nothing; the steps before it stand). */
+HW_LIB_API int hw_lib_trial(hw_lib *l, int steps, const double *dt, const double *load, const double *omega,
+                            const int *mark, double *out, char *err) {
+    hw_accumulator *a = &l->acc;
+    const hw_mesh *m = &a->setup.mesh;
+    int closed_total = 0;
+    for (int k = 0; k < steps; k++) {
+        int closed = 0;
+        if (hw_accumulator_step(a, dt[k], load + 3 * k, omega + 3 * k, mark[k], &closed, err)) return -1;
+        closed_total += closed;
+        double *row = out + (size_t)HW_LIB_TRIAL * k;
+        memset(row, 0, sizeof(double) * HW_LIB_TRIAL);
+        row[0] = closed;
+        row[1] = a->run.cycle_started;
+        row[2] = a->run.last_cycle_duration;
+        row[3] = hw_cross_shear_mean(a);
+        row[4] = a->cycle.t_cycle;
+        row[5] = a->run.partial_time;
+        if (!closed || !a->closed.depth) continue;
+        for (int law = 0; law < HW_N_LAWS; law++) {   /* hipwear.model.sums.weighted_sum and max of the scaled depth */
+            const double *d = a->closed.depth + (size_t)law * m->n;
+            double v = 0.0, top = -INFINITY;
+            for (int i = 0; i < m->n; i++) {
+                double h = a->setup.cycles_per_period * d[i];
+                v += h * m->area[i];
+                if (h > top) top = h;
+            }
+            row[6 + law] = v;
+            row[6 + HW_N_LAWS + law] = top;
+        }
+    }
     return closed_total;
 }
 

@@ -10,8 +10,8 @@ step; the property tests hold it equal to the Python core (hipwear.model), which
 reference and the fallback where nothing compiles.
 
 Importing this module installs `run` as the model's native core (hipwear.model.simulation.
-set_native_core); nothing is compiled until a run asks for it. HIPWEAR_NATIVE=off keeps every run
-on the Python core."""
+set_native_core), with `run_trial` as its whole-trial run (hipwear.model.trial.simulate_trial's);
+nothing is compiled until a run asks for it. HIPWEAR_NATIVE=off keeps every run on the Python core."""
 from __future__ import annotations
 
 import ctypes
@@ -33,9 +33,10 @@ from ..model.longterm import history_row
 from ..model.mesh import CupMesh
 from ..model.parameters import Parameters
 from ..model.simulation import set_native_core
+from ..model.trial import TrialStep
 
 #: the interface version library.c states (hw_lib_abi)
-ABI = 4
+ABI = 5
 TRACE, REPORT, MSG = 10, 5, 1024
 
 _LIB: ctypes.CDLL | None = None
@@ -83,6 +84,9 @@ def _declare(h: ctypes.CDLL) -> None:
     h.hw_lib_threads.restype = i
     h.hw_lib_threads.argtypes = [p, i]
     h.hw_lib_reset.argtypes = [p]
+    h.hw_lib_clock.argtypes = [p, d]
+    h.hw_lib_trial.restype = i
+    h.hw_lib_trial.argtypes = [p, i, dp, dp, dp, ip, dp, c]
 
 
 def library() -> ctypes.CDLL | None:
@@ -161,6 +165,24 @@ def _read_maps(lib, handle, n: int) -> dict:
     return out
 
 
+def _prepare(params: Parameters, laws: Sequence[str]):
+    """What a native run needs first: (the library, the mesh, the contact model, the parameters as values,
+    an error buffer), or the line saying why the native core does not run these."""
+    why_not = unsupported(params, laws)
+    lib = library() if not why_not else None
+    if lib is None:
+        return why_not or _WHY
+    return lib, CupMesh.for_parameters(params), make_contact_model(params), _values(params), \
+        ctypes.create_string_buffer(MSG)
+
+
+def _samples(dts: NDArray, loads: NDArray, omegas: NDArray) -> tuple[NDArray, NDArray, NDArray]:
+    """The held samples as the library reads them: dt (steps,), load and omega (steps, 3), contiguous."""
+    steps = len(dts)
+    return (np.ascontiguousarray(dts, dtype=float), np.ascontiguousarray(loads, dtype=float).reshape(steps, 3),
+            np.ascontiguousarray(omegas, dtype=float).reshape(steps, 3))
+
+
 class NativeRun:
     """A finished batch run of the native core, read back: what hipwear.model.simulation needs of an
     accumulator (cycles_completed, last_cycle, wear_depth, notices, history, mesh, law_names, field,
@@ -199,14 +221,10 @@ def run(params: Parameters, laws: Sequence[str], cycles_per_period: float, geome
     native core, its node passes on `threads` threads (None: default_threads); a NativeRun, or a line
     saying why the native core does not run them (unsupported, not compiled here, or an error the core
     met: the Python core then runs the case and says it its own way)."""
-    why_not = unsupported(params, laws)
-    lib = library() if not why_not else None
-    if lib is None:
-        return why_not or _WHY
-    mesh = CupMesh.for_parameters(params)
-    contact = make_contact_model(params)
-    reals, bools, texts, _keep = _values(params)
-    err = ctypes.create_string_buffer(MSG)
+    ready = _prepare(params, laws)
+    if isinstance(ready, str):
+        return ready
+    lib, mesh, contact, (reals, bools, texts, _keep), err = ready
     want = default_threads(mesh.size) if threads is None else int(threads)
     key = b"\0".join([reals.tobytes(), bools.tobytes(), *(t or b"" for t in texts), repr(cycles_per_period).encode(),
                       geometry_law.encode()])
@@ -225,9 +243,7 @@ def run(params: Parameters, laws: Sequence[str], cycles_per_period: float, geome
             return f"the native core's mesh has {lib.hw_lib_nodes(handle)} nodes, the Python core's {mesh.size}"
         one = lib.hw_lib_threads(handle, want) == 1
         steps = len(dts)
-        dt = np.ascontiguousarray(dts, dtype=float)
-        ld = np.ascontiguousarray(loads, dtype=float).reshape(steps, 3)
-        om = np.ascontiguousarray(omegas, dtype=float).reshape(steps, 3)
+        dt, ld, om = _samples(dts, loads, omegas)
         trace, report = np.zeros((steps, TRACE)), np.zeros(REPORT)
         history: list = []
         geometry = list(laws).index(geometry_law)   # simulate names one of the laws
@@ -247,6 +263,66 @@ def run(params: Parameters, laws: Sequence[str], cycles_per_period: float, geome
         return out
     finally:
         _release(lib, handle, key if keep else None)
+
+
+class NativeTrial:
+    """A finished whole-trial run of the native core, read back: what hipwear.model.trial.simulate_trial
+    needs (steps: one book a step; wear, notices, time_in_cycle, partial_time, mesh, references)."""
+
+    def __init__(self, params: Parameters, laws: Sequence[str], mesh: CupMesh, lib: ctypes.CDLL, handle: int,
+                 rows: NDArray, contact) -> None:
+        pick = [list(BUILTIN_LAWS).index(x) for x in laws]
+        n_laws = len(BUILTIN_LAWS)
+        self.params, self.mesh, self.laws, self.contact, self.backend = params, mesh, [get_law(x) for x in laws], \
+            contact, "native"
+        self.steps = [TrialStep(int(r[0]), bool(r[1]), float(r[2]), float(r[3]) if r[0] else 0.0,
+                            {x: float(r[6 + k]) for x, k in zip(laws, pick)} if r[0] else {},
+                            {x: float(r[6 + n_laws + k]) for x, k in zip(laws, pick)} if r[0] else {})
+                      for r in rows]
+        self.time_in_cycle, self.partial_time = float(rows[-1, 4]), float(rows[-1, 5])
+        self.wear = _read_maps(lib, handle, mesh.size)["wear"][pick]
+        self.notices: list[str] = []
+        while (text := lib.hw_lib_note(handle, len(self.notices))) is not None:
+            self.notices.append(text.decode("utf-8", "replace"))
+
+    def references(self, activity_references: Sequence[str] = ()) -> list[str]:
+        return run_references(self.params, self.laws, self.contact, activity_references)
+
+
+def run_trial(params: Parameters, laws: Sequence[str], cycles_per_period: float, geometry_law: str, t0: float,
+              dts: NDArray, loads: NDArray, omegas: NDArray, marks: NDArray,
+              progress: Callable[[int, int], None] | None = None, threads: int | None = None) -> NativeTrial | str:
+    """A whole trial through the native core (hw_lib_trial), its clock starting at t0 [s]: the samples held
+    over steps dts [s], marks nonzero where a cycle starts (cycle_mode 'master'); a NativeTrial, or a
+    line saying why the native core does not run it (as run's)."""
+    ready = _prepare(params, laws)
+    if isinstance(ready, str):
+        return ready
+    lib, mesh, contact, (reals, bools, texts, _keep), err = ready
+    handle = lib.hw_lib_open(_ptr(reals), _ptr(bools, ctypes.c_int), texts, float(cycles_per_period),
+                             geometry_law.encode(), err)
+    if not handle:
+        return "the native core refused the run: " + err.value.decode("utf-8", "replace")
+    try:
+        if lib.hw_lib_nodes(handle) != mesh.size:
+            return f"the native core's mesh has {lib.hw_lib_nodes(handle)} nodes, the Python core's {mesh.size}"
+        lib.hw_lib_threads(handle, default_threads(mesh.size) if threads is None else int(threads))
+        lib.hw_lib_clock(handle, float(t0))
+        steps = len(dts)
+        dt, ld, om = _samples(dts, loads, omegas)
+        mk = np.ascontiguousarray(marks, dtype=np.intc)
+        rows = np.zeros((steps, 6 + 2 * len(BUILTIN_LAWS)))
+        part = steps if progress is None else max(1, steps // 100)   # progress about every 1 %
+        for a in range(0, steps, part):
+            b = min(steps, a + part)
+            if lib.hw_lib_trial(handle, b - a, _ptr(dt[a:]), _ptr(ld[a:]), _ptr(om[a:]), _ptr(mk[a:], ctypes.c_int),
+                                _ptr(rows[a:]), err) < 0:
+                return "the native core stopped: " + err.value.decode("utf-8", "replace")
+            if progress is not None:
+                progress(b, steps)
+        return NativeTrial(params, laws, mesh, lib, handle, rows, contact)
+    finally:
+        lib.hw_lib_close(handle)
 
 
 #: accumulators kept for a next run of the same parameters (hw_lib_reset instead of building the mesh,
@@ -304,4 +380,4 @@ def _history_row(lib, handle, maps: dict, mesh: CupMesh, laws: Sequence[str], ge
     return history_row(real, maps["wear"][pick], maps["creep"], geometry, laws, mesh.area)
 
 
-set_native_core(run)
+set_native_core(run, run_trial)

@@ -37,25 +37,36 @@ DEFAULT_PERIOD = Parameters().cycle_period
 
 #: the cores a run may take (simulate's backend)
 BACKENDS = ("auto", "native", "numba", "numpy")
-#: the native core: a callable (params, laws, cycles_per_period, geometry_law, dts, loads, omegas,
-#: cycles_simulated, progress) -> an accumulator-like finished run, or a line saying why it does not
-#: run these; installed by hipwear.fmi.native_core when imported (the model imports no compiler:
-#: hipwear.wiring names it, imported on the first run that may take it)
-_NATIVE_CORE: Callable | None = None
+#: the native core, installed by hipwear.fmi.native_core when imported (the model imports no compiler:
+#: hipwear.wiring names it, imported on the first run that may take it): "cycles", a callable (params,
+#: laws, cycles_per_period, geometry_law, dts, loads, omegas, cycles_simulated, progress, threads) -> an
+#: accumulator-like finished run, and "trial", simulate_trial's (hipwear.model.trial._native), each
+#: returning instead a line saying why it does not run these
+_NATIVE: dict[str, Callable | None] = {}
 _NATIVE_SET = False
 
 
-def set_native_core(run: Callable | None) -> None:
-    """Install the native core simulate takes by default (None: the Python core only)."""
-    global _NATIVE_CORE, _NATIVE_SET
-    _NATIVE_CORE, _NATIVE_SET = run, True
+def check_core(backend: str, threads: int | None) -> None:
+    """simulate's (and simulate_trial's) backend and threads, checked: ParameterError naming the bad one."""
+    if backend not in BACKENDS:
+        raise ParameterError("backend", backend, "one of " + ", ".join(repr(b) for b in BACKENDS))
+    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or not 1 <= threads <= 16):
+        raise ParameterError("threads", threads, "None (as many as the mesh repays) or an integer in [1, 16]")
 
 
-def _native_core() -> Callable | None:
+def set_native_core(run: Callable | None, trial: Callable | None = None) -> None:
+    """Install the native core simulate (run) and simulate_trial (trial) take by default (None: the
+    Python core only)."""
+    global _NATIVE, _NATIVE_SET
+    _NATIVE, _NATIVE_SET = {"cycles": run, "trial": trial}, True
+
+
+def native_entry(kind: str) -> Callable | None:
+    """The installed native core's "cycles" or "trial" run (None where none is installed)."""
     if not _NATIVE_SET:
         from .. import wiring
         wiring.install("native_core")
-    return _NATIVE_CORE
+    return _NATIVE.get(kind)
 
 
 @dataclass
@@ -237,10 +248,7 @@ def simulate(activity: Activity, params: Parameters | None = None, *, cycles: fl
             processors here, hipwear.fmi.native_core.default_threads; the numbers do not depend on it,
             tested). The Python core runs on one.
     """
-    if backend not in BACKENDS:
-        raise ParameterError("backend", backend, "one of " + ", ".join(repr(b) for b in BACKENDS))
-    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or not 1 <= threads <= 16):
-        raise ParameterError("threads", threads, "None (as many as the mesh repays) or an integer in [1, 16]")
+    check_core(backend, threads)
     params = _periodic_parameters(activity, params or Parameters())
     if isinstance(cycles, bool) or not (0 < cycles <= MAX_CYCLES):
         raise ParameterError("cycles", cycles, f"(0, {MAX_CYCLES:g}] (about 10 000 years of walking)")
@@ -306,7 +314,7 @@ def _native(params, laws, cycles_per_period, geometry_law, dts, loads, omegas, c
         return None
     names = [get_law(n).name for n in (laws or BUILTIN_LAWS)]
     geometry = geometry_law if geometry_law is not None else default_geometry_law(names)
-    core = _native_core() if mesh is None else None
+    core = native_entry("cycles") if mesh is None else None
     if mesh is not None:
         why = "a mesh is given (the native core builds its own)"
     elif core is None:

@@ -5,7 +5,8 @@ A Trial holds samples at increasing times (not necessarily uniform); sample k is
 cycle starts (heel strikes) are times; each falls on the first step that begins at or after it
 (steps are the finest a cycle boundary can be), so cycle k runs over whole steps.
 
-simulate_trial feeds it through one WearAccumulator, the cycles cut as params.cycle_mode says:
+simulate_trial feeds it through one accumulator (the C core's where it runs the trial, the steps its
+library.c's hw_lib_trial, else the Python core's WearAccumulator), the cycles cut as params.cycle_mode says:
 'master' at the trial's cycle starts (what HipWear.fmu does with the master's cycle_index), 'load' at
 the heel strikes the accumulator detects, 'period' every cycle_period (and says so where that is not
 the gait's period). Each booked cycle is reported with its start, length, wear per law and mean
@@ -24,12 +25,14 @@ from numpy.typing import NDArray
 
 from ..citations import check_keys, formatted
 from ..errors import ActivityError, HipwearWarning, ParameterError
-from .accumulator import WearAccumulator
+from .accumulator import WearAccumulator, default_geometry_law
 from .activity import Activity
 from .frames import mirror_axial_vectors, mirror_vectors
+from .laws import BUILTIN_LAWS, get_law
 from .limits import check_run_work
 from .mesh import CupMesh, mesh_size
 from .parameters import Parameters
+from .simulation import check_core, native_entry
 from .sums import weighted_sum
 
 #: a cycle start within this of a sample time [s] (plus 1e-6 of the step) is taken to be at it
@@ -175,6 +178,7 @@ class TrialResult:
     partial_time: float
     references: list[str]
     warnings: list[str] = field(default_factory=list)
+    backend: str = ""   # the core that ran: "native", "numba" or "numpy"
 
     def wear_volume(self, law: str) -> float:
         """V accumulated over the booked cycles [m^3]."""
@@ -203,13 +207,29 @@ class TrialResult:
                 "warnings": self.warnings}
 
 
+@dataclass
+class TrialStep:
+    """What a trial's step leaves for the cycles' report: the cycles it closed, whether a cycle is running
+    after it, the last cycle's length [s] and mean CS, and the last closed cycle's V and h_max per law."""
+
+    closed: int
+    started: bool
+    duration: float
+    cross_shear_mean: float
+    wear_volume: dict[str, float]
+    wear_depth_max: dict[str, float]
+
+
 def simulate_trial(trial: Trial, params: Parameters | None = None, *, laws: Sequence[str] | None = None,
                    cycles_per_period: float = 1.0, mesh: CupMesh | None = None, work_limit: float | None = None,
-                   progress: Callable[[int, int], None] | None = None) -> TrialResult:
+                   progress: Callable[[int, int], None] | None = None, backend: str = "auto",
+                   threads: int | None = None) -> TrialResult:
     """Wear of a whole trial, cycle by cycle (module docstring). Raises ParameterError where no cycle
-    is complete, or cycle_mode 'master' meets a trial without cycle starts."""
+    is complete, or cycle_mode 'master' meets a trial without cycle starts. `backend` and `threads` as
+    simulate's: the native C core where it runs the trial (TrialResult.backend says which ran)."""
     params = params or Parameters(cycle_mode="master")
     mode = params.cycle_mode
+    check_core(backend, threads)
     if mode == "master" and not trial.cycle_starts:
         raise ParameterError("cycle_starts", [], "at least one heel-strike time with cycle_mode 'master' (or "
                              "cycle_mode 'load' to detect them from the load)", "s")
@@ -217,41 +237,94 @@ def simulate_trial(trial: Trial, params: Parameters | None = None, *, laws: Sequ
     starts = set(tr.start_steps().tolist()) if mode == "master" else set()
     nodes = mesh.size if mesh is not None else mesh_size(params.mesh_resolution, params.cup_coverage)
     check_run_work(float(tr.steps) * nodes, work_limit, f"{nodes} nodes x {tr.steps} steps")
-    mesh = mesh or CupMesh.for_parameters(params)
-    acc = WearAccumulator(params, laws=laws, cycles_per_period=cycles_per_period, mesh=mesh,
-                          expected_node_steps=float(tr.steps) * mesh.size)
-    acc.run_state.time = float(tr.time[0])   # the accumulator's clock on the trial's: its messages name trial times
-    dts = np.diff(tr.time)
-    cycles: list[TrialCycle] = []
-    begun = float(tr.time[0])
-    for k in range(tr.steps):
-        was_started = acc.cycle_started
-        closed = acc.step(float(dts[k]), tr.load[k], tr.omega[k], new_cycle=k in starts)
-        for _ in range(closed):   # more than one only where a step spans cycle ends of the fixed clock
-            cyc = acc.last_cycle
-            depth = {n: cycles_per_period * d for n, d in cyc.wear_depth.items()}
-            start = float(tr.time[0]) + len(cycles) * params.cycle_period if mode == "period" else begun
-            cycles.append(TrialCycle(start, acc.last_cycle_duration,
-                                     {n: weighted_sum(d, mesh.area) for n, d in depth.items()},
-                                     {n: float(d.max()) for n, d in depth.items()}, acc.cross_shear_mean()))
-        if mode != "period" and (closed or (acc.cycle_started and not was_started)):
-            begun = float(tr.time[k])
-        if progress is not None:
-            progress(k + 1, tr.steps)
+    names = [get_law(n).name for n in (laws or BUILTIN_LAWS)]
+    run = _native(tr, params, names, cycles_per_period, starts, mesh, progress, backend, threads)
+    if run is None:
+        run = _PythonTrial(tr, params, names, cycles_per_period, mesh, starts, progress, backend)
+    cycles = _cycles(tr, params, run.steps)
     if not cycles:
         raise ParameterError("cycle_mode" if mode != "master" else "cycle_starts", mode if mode != "master" else
                              list(tr.cycle_starts), "a trial with at least one complete cycle: none was booked in "
                              f"{tr.time[-1] - tr.time[0]:g} s ({_why_none(mode, tr)})")
-    messages = list(acc.notices)
-    tail = float(acc.time_in_cycle)
-    if tail > 0.0:
-        messages.append(f"the last {tail:.6g} s, after the last cycle start, are a partial cycle: not booked")
-    res = TrialResult(params, tr, mesh, acc.law_names, cycles,
-                      {n: acc.wear_depth[k].copy() for k, n in enumerate(acc.law_names)},
-                      float(acc.run_state.partial_time), acc.references(tr.references), messages)
+    messages = list(run.notices)
+    if run.time_in_cycle > 0.0:
+        messages.append(f"the last {run.time_in_cycle:.6g} s, after the last cycle start, are a partial cycle: "
+                        "not booked")
+    res = TrialResult(params, tr, run.mesh, names, cycles, {n: run.wear[k].copy() for k, n in enumerate(names)},
+                      float(run.partial_time), run.references(tr.references), messages, run.backend)
     for m in messages:
         warnings.warn(m, HipwearWarning, stacklevel=2)
     return res
+
+
+def _native(tr: Trial, params: Parameters, names: list[str], cycles_per_period: float, starts: set, mesh,
+            progress, backend: str, threads: int | None):
+    """The native core's finished trial, or None where the Python core runs it (refused for 'native')."""
+    if backend not in ("auto", "native"):
+        return None
+    core = native_entry("trial") if mesh is None else None
+    geometry = default_geometry_law(names)
+    if mesh is not None:
+        why = "a mesh is given (the native core builds its own)"
+    elif core is None:
+        why = "no native core is installed (hipwear.model.simulation.set_native_core(None) was called)"
+    else:
+        marks = np.array([k in starts for k in range(tr.steps)], dtype=np.intc)
+        out = core(params, names, cycles_per_period, geometry, float(tr.time[0]), np.diff(tr.time), tr.load[:-1],
+                   tr.omega[:-1], marks, progress, threads)
+        if not isinstance(out, str):
+            return out
+        why = out
+    if backend == "native" and not why.startswith("the native core stopped"):
+        raise ParameterError("backend", backend, f"'auto', 'numba' or 'numpy' here: {why}")
+    return None   # the Python core runs it (and says in its own terms what stopped the native one)
+
+
+class _PythonTrial:
+    """The trial stepped through the Python core's WearAccumulator, its steps' books made as it goes."""
+
+    def __init__(self, tr: Trial, params: Parameters, names: list[str], cycles_per_period: float, mesh, starts: set,
+                 progress, backend: str) -> None:
+        self.mesh = mesh or CupMesh.for_parameters(params)
+        self.acc = WearAccumulator(params, laws=names, cycles_per_period=cycles_per_period, mesh=self.mesh,
+                                   backend="auto" if backend == "native" else backend,
+                                   expected_node_steps=float(tr.steps) * self.mesh.size)
+        self.acc.run_state.time = float(tr.time[0])   # the accumulator's clock on the trial's: messages name its times
+        self.backend = self.acc.backend
+        self.steps = list(self._steps(tr, cycles_per_period, starts, progress))
+        self.wear = self.acc.wear_depth
+        self.notices, self.references = self.acc.notices, self.acc.references
+        self.time_in_cycle, self.partial_time = float(self.acc.time_in_cycle), self.acc.run_state.partial_time
+
+    def _steps(self, tr: Trial, cycles_per_period: float, starts: set, progress):
+        acc, dts = self.acc, np.diff(tr.time)
+        for k in range(tr.steps):
+            closed = acc.step(float(dts[k]), tr.load[k], tr.omega[k], new_cycle=k in starts)
+            book = TrialStep(closed, acc.cycle_started, acc.last_cycle_duration, 0.0, {}, {})
+            if closed:
+                depth = {n: cycles_per_period * d for n, d in acc.last_cycle.wear_depth.items()}
+                book.wear_volume = {n: weighted_sum(d, self.mesh.area) for n, d in depth.items()}
+                book.wear_depth_max = {n: float(d.max()) for n, d in depth.items()}
+                book.cross_shear_mean = acc.cross_shear_mean()
+            yield book
+            if progress is not None:
+                progress(k + 1, tr.steps)
+
+
+def _cycles(tr: Trial, params: Parameters, books: Sequence[TrialStep]) -> list[TrialCycle]:
+    """The booked cycles from the steps' books: each begins where the cycle before it closed or where the
+    first began ('master', 'load'), or every cycle_period from the trial's start ('period')."""
+    mode, cycles = params.cycle_mode, list[TrialCycle]()
+    begun, was_started = float(tr.time[0]), mode == "period"
+    for k, b in enumerate(books):
+        for _ in range(b.closed):   # more than one only where a step spans cycle ends of the fixed clock
+            start = float(tr.time[0]) + len(cycles) * params.cycle_period if mode == "period" else begun
+            cycles.append(TrialCycle(start, b.duration, dict(b.wear_volume), dict(b.wear_depth_max),
+                                     b.cross_shear_mean))
+        if mode != "period" and (b.closed or (b.started and not was_started)):
+            begun = float(tr.time[k])
+        was_started = b.started
+    return cycles
 
 
 def _why_none(mode: str, trial: Trial) -> str:
