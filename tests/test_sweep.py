@@ -3,6 +3,7 @@ import os
 import signal
 import threading
 import time
+import warnings
 from pathlib import Path
 
 import pytest
@@ -244,7 +245,10 @@ def test_hipwears_own_cluster_workers_run_without_the_profiler_and_malloc_trim(t
 
     import hipwear.studies.sweep as sw
     monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)   # left by the module's plain Dask cluster
-    cluster = sw._local_cluster(distributed, 1)
+    with warnings.catch_warnings(record=True) as said:   # the module's cluster may hold Dask's port 8787
+        warnings.simplefilter("always")
+        cluster = sw._local_cluster(distributed, 1)
+    assert not [w for w in said if "already in use" in str(w.message)]
     assert "MALLOC_TRIM_THRESHOLD_" not in os.environ
     try:
         with distributed.Client(cluster) as client:

@@ -100,14 +100,15 @@ def _local_cluster(distributed, workers: int):
     64 KiB (it hands every freed array back to the system, so each case faults its pages in again: a 1
     deg case took 1.3-1.4 times as long; a value already in this process's environment, as Dask's own
     clusters leave one, is inherited) and without Dask's statistical profiler (it samples the case's
-    thread every 10 ms, taking the GIL, for a dashboard this cluster has not); one BLAS thread kept."""
+    thread every 10 ms, taking the GIL, for a dashboard this cluster has not); one BLAS thread kept. Its
+    scheduler's HTTP server takes a free port (Dask's own, 8787, may be another cluster's: a warning)."""
     import dask
     environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ", {}))
     environ.pop("MALLOC_TRIM_THRESHOLD_", None)
     with dask.config.set({"distributed.nanny.pre-spawn-environ": environ,
                           "distributed.worker.profile.enabled": False}):
         return distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                        dashboard_address=None)
+                                        dashboard_address=":0", scheduler_kwargs={"dashboard": False})
 
 
 def warm_worker() -> str:
