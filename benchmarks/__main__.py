@@ -108,6 +108,41 @@ def bench_cycle(rows, short):
                      "", "<= 0.1 s, >= 3e7 node-steps/s"))
 
 
+def bench_trial(rows, short):
+    """A walked trial (strides of 0.9-1.3 s, cycle_mode 'master') through simulate_trial on each core, CPU
+    time, interleaved: the C core against the Python core's numba and numpy backends."""
+    import warnings
+    from dataclasses import replace
+    from hipwear.model.trial import Trial, simulate_trial
+    iso = hw.load_activity("iso14242-1")
+    strides = (0.9, 1.1) if short else (0.9, 1.1, 1.3, 1.0, 1.05)
+    trial = Trial.from_activities([replace(iso, time=iso.time * T, omega=iso.omega / T, period=T, name=f"iso x{T}")
+                                   for T in strides], "warped-iso")
+    prm = hw.Parameters(cycle_mode="master", mesh_resolution=math.radians(3.0 if short else 1.0))
+    cpu: dict[str, list[float]] = {}
+    volume = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        backends = [b for b in ("native", "numba", "numpy")
+                    if b == "numpy" or simulate_trial(trial, prm, backend=b).backend == b]
+        for _ in range(2 if short else 3):
+            for b in backends:
+                t0 = time.process_time()
+                res = simulate_trial(trial, prm, backend=b, threads=1)
+                cpu.setdefault(b, []).append(time.process_time() - t0)
+                volume[b] = res.wear_volume("liu_cross_shear")
+    m = {b: min(v) for b, v in cpu.items()}
+    ref = "numba" if "numba" in m else "numpy"
+    nodes = hw.CupMesh.for_parameters(prm).size
+    rows.append((f"a walked trial, {len(strides)} strides of 0.9-1.3 s ({trial.steps} steps), "
+                 f"{math.degrees(prm.mesh_resolution):g} deg mesh ({nodes} nodes), simulate_trial, CPU time, "
+                 "one thread",
+                 ", ".join(f"{b} {v:.2f} s" for b, v in m.items()),
+                 ", ".join(f"{b}/{ref} {v / m[ref]:.2f}" for b, v in m.items() if b != ref),
+                 "same V: " + ", ".join(f"{b} {abs(v / volume['numpy'] - 1):.1e}" for b, v in volume.items()
+                                        if b != "numpy"), "the C core, as simulate's"))
+
+
 def bench_scaling(rows, short):
     """Cost against nodes and against steps: time per node-step should stay flat (linear cost)."""
     act = hw.load_activity("iso14242-1")
@@ -605,9 +640,9 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     rows: list[tuple] = []
     steps = [("cross-shear", bench_cross_shear), ("the cores, one cycle", bench_core), ("one cycle", bench_cycle),
-             ("scaling", bench_scaling), ("FMU overhead", bench_fmu), ("FE calibration", bench_fe),
-             ("long-term", bench_long_term), ("FMU rebuild", bench_build), ("sweep workers", bench_sweep),
-             ("start-up", bench_startup), ("--version", bench_version)]
+             ("a trial", bench_trial), ("scaling", bench_scaling), ("FMU overhead", bench_fmu),
+             ("FE calibration", bench_fe), ("long-term", bench_long_term), ("FMU rebuild", bench_build),
+             ("sweep workers", bench_sweep), ("start-up", bench_startup), ("--version", bench_version)]
     import warnings
     with warnings.catch_warnings(record=True) as caught:   # a run's warnings: said once, at the end
         warnings.simplefilter("always", hw.HipwearWarning)

@@ -20,7 +20,8 @@ def test_benchmarks_short_mode_runs_and_prints_ratios():
                 "HipWear.fmu native, raw FMI calls", "HipWear.fmu python runtime, raw FMI calls", "fmpy.simulate_fmu",
                 "start-up: HipWear.fmu (native runtime)", "the machine's bound for the kernel",
                 "one ISO cycle, 100 steps", "ratio to simulate numba: native", "step loop / bound",
-                "default / one BLAS thread", "built again with nothing changed", "sweep of", "--version"):
+                "default / one BLAS thread", "built again with nothing changed", "sweep of", "--version",
+                "a walked trial"):
         assert key in out, key
     # issue 34's table: every way of one ISO cycle as a ratio to simulate with numba, in the same run
     row = next(x for x in out.splitlines() if x.startswith("| one ISO cycle"))
