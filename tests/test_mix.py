@@ -147,3 +147,50 @@ def test_clinical_rates_are_si_and_cited():
     for rate in CONVENTIONAL_UHMWPE_RATES:
         assert 1e-5 < rate.rate < 1e-3            # m/year: 0.01 to 1 mm a year
         assert reference(rate.key).doi
+
+
+def _python_only(monkeypatch):
+    """The mix's geometry update on the Python core: the native core's accumulator entry taken away."""
+    from hipwear.model import simulation
+    simulation.native_entry("accumulator")   # installed first, then removed
+    monkeypatch.setitem(simulation._NATIVE, "accumulator", None)
+
+
+def _same_mix(a, b) -> None:
+    assert a.laws == b.laws and a.warnings == b.warnings and a.references == b.references
+    for name in b.depth:
+        for law in b.laws:
+            x, y = a.depth[name][law], b.depth[name][law]
+            assert np.max(np.abs(x - y)) <= 1e-12 * np.max(np.abs(y)), (name, law)
+    assert len(a.history) == len(b.history)
+    for h, g in zip(a.history, b.history):
+        assert h["years"] == g["years"]
+        for law in b.laws:
+            assert h["wear_volume_m3"][law] == pytest.approx(g["wear_volume_m3"][law], rel=1e-12)
+
+
+def test_the_mix_geometry_update_on_the_native_core_equals_the_python_core(monkeypatch):
+    """Each activity's accumulator on the C core (hipwear.fmi.native_core.NativeCycles: the surface set
+    between intervals, a cycle a call), against the Python core's WearAccumulator: every map, the
+    history, the warnings and the references to 1e-12."""
+    from hipwear.fmi import native_core
+    if native_core.library() is None:
+        pytest.skip(native_core.why() or "no native core")
+    native = simulate_mix(MIX, FAST, years=2.0, update_every_years=0.5)
+    _python_only(monkeypatch)
+    _same_mix(native, simulate_mix(MIX, FAST, years=2.0, update_every_years=0.5))
+
+
+def test_an_error_the_native_core_meets_in_a_mix_is_rerun_on_the_python_core(monkeypatch):
+    from hipwear.fmi import native_core
+    from hipwear.model.simulation import NativeStopped
+    if native_core.library() is None:
+        pytest.skip(native_core.why() or "no native core")
+
+    def stop(self, *a):
+        raise NativeStopped("a test's error")
+    monkeypatch.setattr(native_core.NativeCycles, "run_cycle", stop)
+    rerun = simulate_mix(MIX, FAST, years=1.0, update_every_years=0.5)
+    monkeypatch.undo()
+    _python_only(monkeypatch)
+    _same_mix(rerun, simulate_mix(MIX, FAST, years=1.0, update_every_years=0.5))

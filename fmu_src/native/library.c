@@ -235,6 +235,12 @@ HW_LIB_API int hw_lib_cycle(hw_lib *l, int steps, const double *dt, const double
     return closed_total;
 }
 
+/* the worn surface the run's field contact model solves on: n depths [m] (a mix's activities share the
+ * surface they all wore, hipwear.studies.mix; WearAccumulator.run_state.geometry_depth set) */
+HW_LIB_API void hw_lib_set_geometry(hw_lib *l, const double *depth) {
+    memcpy(l->acc.run.geometry_depth, depth, sizeof(double) * (size_t)l->acc.setup.mesh.n);
+}
+
 /* set the run's clock [s] before its first step (a trial's first sample time: its notices name the trial's
  * times, as WearAccumulator.run_state.time) */
 HW_LIB_API void hw_lib_clock(hw_lib *l, double t) { l->acc.run.time = t; }

@@ -32,7 +32,7 @@ from ..model.laws import BUILTIN_LAWS, get_law
 from ..model.longterm import history_row
 from ..model.mesh import CupMesh
 from ..model.parameters import Parameters
-from ..model.simulation import set_native_core
+from ..model.simulation import NativeStopped, set_native_core
 from ..model.trial import TrialStep
 
 #: the interface version library.c states (hw_lib_abi)
@@ -85,6 +85,7 @@ def _declare(h: ctypes.CDLL) -> None:
     h.hw_lib_threads.argtypes = [p, i]
     h.hw_lib_reset.argtypes = [p]
     h.hw_lib_clock.argtypes = [p, d]
+    h.hw_lib_set_geometry.argtypes = [p, dp]
     h.hw_lib_trial.restype = i
     h.hw_lib_trial.argtypes = [p, i, dp, dp, dp, ip, dp, c]
 
@@ -295,17 +296,11 @@ def run_trial(params: Parameters, laws: Sequence[str], cycles_per_period: float,
     """A whole trial through the native core (hw_lib_trial), its clock starting at t0 [s]: the samples held
     over steps dts [s], marks nonzero where a cycle starts (cycle_mode 'master'); a NativeTrial, or a
     line saying why the native core does not run it (as run's)."""
-    ready = _prepare(params, laws)
-    if isinstance(ready, str):
-        return ready
-    lib, mesh, contact, (reals, bools, texts, _keep), err = ready
-    handle = lib.hw_lib_open(_ptr(reals), _ptr(bools, ctypes.c_int), texts, float(cycles_per_period),
-                             geometry_law.encode(), err)
-    if not handle:
-        return "the native core refused the run: " + err.value.decode("utf-8", "replace")
+    opened = _open(params, laws, cycles_per_period, geometry_law)
+    if isinstance(opened, str):
+        return opened
+    lib, mesh, contact, handle, err = opened
     try:
-        if lib.hw_lib_nodes(handle) != mesh.size:
-            return f"the native core's mesh has {lib.hw_lib_nodes(handle)} nodes, the Python core's {mesh.size}"
         lib.hw_lib_threads(handle, default_threads(mesh.size) if threads is None else int(threads))
         lib.hw_lib_clock(handle, float(t0))
         steps = len(dts)
@@ -323,6 +318,81 @@ def run_trial(params: Parameters, laws: Sequence[str], cycles_per_period: float,
         return NativeTrial(params, laws, mesh, lib, handle, rows, contact)
     finally:
         lib.hw_lib_close(handle)
+
+
+class NativeCycles:
+    """An accumulator of the native core stepped a cycle at a time from Python, for a caller that changes
+    its worn surface between cycles (hipwear.studies.mix's geometry update): wear_depth (laws x n),
+    law_names, law_index, set_geometry, run_cycle, notices, references, close. run_cycle raises
+    NativeStopped where the core meets an error (the caller reruns on the Python core, which says it)."""
+
+    def __init__(self, params: Parameters, laws: Sequence[str], mesh: CupMesh, lib: ctypes.CDLL, handle: int,
+                 contact) -> None:
+        self.params, self.mesh, self.law_names, self.contact = params, mesh, list(laws), contact
+        self._lib, self._handle, self._pick = lib, handle, [list(BUILTIN_LAWS).index(x) for x in laws]
+        self._err = ctypes.create_string_buffer(MSG)
+
+    def law_index(self, name: str) -> int:
+        return self.law_names.index(name)
+
+    @property
+    def wear_depth(self) -> NDArray:
+        return _read_maps(self._lib, self._handle, self.mesh.size)["wear"][self._pick]
+
+    def set_geometry(self, depth: NDArray) -> None:
+        self._lib.hw_lib_set_geometry(self._handle, _ptr(np.ascontiguousarray(depth, dtype=float)))
+
+    def run_cycle(self, dts: NDArray, loads: NDArray, omegas: NDArray) -> None:
+        dt, ld, om = _samples(dts, loads, omegas)
+        trace, report = np.zeros((len(dt), TRACE)), np.zeros(REPORT)
+        if self._lib.hw_lib_cycle(self._handle, len(dt), _ptr(dt), _ptr(ld), _ptr(om), _ptr(trace), _ptr(report),
+                                  self._err) < 0:
+            raise NativeStopped(self._err.value.decode("utf-8", "replace"))
+
+    @property
+    def notices(self) -> list[str]:
+        out: list[str] = []
+        while (text := self._lib.hw_lib_note(self._handle, len(out))) is not None:
+            out.append(text.decode("utf-8", "replace"))
+        return out
+
+    def references(self, activity_references: Sequence[str] = ()) -> list[str]:
+        return run_references(self.params, [get_law(x) for x in self.law_names], self.contact, activity_references)
+
+    def close(self) -> None:
+        if self._handle:
+            self._lib.hw_lib_close(self._handle)
+            self._handle = 0
+
+
+def open_cycles(params: Parameters, laws: Sequence[str], cycles_per_period: float,
+                geometry_law: str) -> NativeCycles | str:
+    """A NativeCycles of these parameters (one thread), or the line saying why the native core does not
+    run them."""
+    opened = _open(params, laws, cycles_per_period, geometry_law)
+    if isinstance(opened, str):
+        return opened
+    lib, mesh, contact, handle, _err = opened
+    return NativeCycles(params, laws, mesh, lib, handle, contact)
+
+
+def _open(params: Parameters, laws: Sequence[str], cycles_per_period: float, geometry_law: str):
+    """A fresh accumulator of the native core: (the library, the mesh, the contact model, its handle, an
+    error buffer), or the line saying why there is none (closed again where its mesh is not the Python
+    core's)."""
+    ready = _prepare(params, laws)
+    if isinstance(ready, str):
+        return ready
+    lib, mesh, contact, (reals, bools, texts, _keep), err = ready
+    handle = lib.hw_lib_open(_ptr(reals), _ptr(bools, ctypes.c_int), texts, float(cycles_per_period),
+                             geometry_law.encode(), err)
+    if not handle:
+        return "the native core refused the run: " + err.value.decode("utf-8", "replace")
+    nodes = lib.hw_lib_nodes(handle)
+    if nodes != mesh.size:
+        lib.hw_lib_close(handle)
+        return f"the native core's mesh has {nodes} nodes, the Python core's {mesh.size}"
+    return lib, mesh, contact, handle, err
 
 
 #: accumulators kept for a next run of the same parameters (hw_lib_reset instead of building the mesh,
@@ -380,4 +450,4 @@ def _history_row(lib, handle, maps: dict, mesh: CupMesh, laws: Sequence[str], ge
     return history_row(real, maps["wear"][pick], maps["creep"], geometry, laws, mesh.area)
 
 
-set_native_core(run, run_trial)
+set_native_core(run, run_trial, open_cycles)

@@ -40,8 +40,9 @@ BACKENDS = ("auto", "native", "numba", "numpy")
 #: the native core, installed by hipwear.fmi.native_core when imported (the model imports no compiler:
 #: hipwear.wiring names it, imported on the first run that may take it): "cycles", a callable (params,
 #: laws, cycles_per_period, geometry_law, dts, loads, omegas, cycles_simulated, progress, threads) -> an
-#: accumulator-like finished run, and "trial", simulate_trial's (hipwear.model.trial._native), each
-#: returning instead a line saying why it does not run these
+#: accumulator-like finished run, "trial", simulate_trial's (hipwear.model.trial._native), and
+#: "accumulator", (params, laws, cycles_per_period, geometry_law) -> an accumulator stepped a cycle at a
+#: time (hipwear.fmi.native_core.NativeCycles); each returns instead a line saying why it does not run these
 _NATIVE: dict[str, Callable | None] = {}
 _NATIVE_SET = False
 
@@ -54,11 +55,16 @@ def check_core(backend: str, threads: int | None) -> None:
         raise ParameterError("threads", threads, "None (as many as the mesh repays) or an integer in [1, 16]")
 
 
-def set_native_core(run: Callable | None, trial: Callable | None = None) -> None:
-    """Install the native core simulate (run) and simulate_trial (trial) take by default (None: the
-    Python core only)."""
+def set_native_core(run: Callable | None, trial: Callable | None = None, cycles: Callable | None = None) -> None:
+    """Install the native core simulate (run), simulate_trial (trial) and a caller stepping cycles itself
+    (cycles: an accumulator a cycle at a time) take by default (None: the Python core only)."""
     global _NATIVE, _NATIVE_SET
-    _NATIVE, _NATIVE_SET = {"cycles": run, "trial": trial}, True
+    _NATIVE, _NATIVE_SET = {"cycles": run, "trial": trial, "accumulator": cycles}, True
+
+
+class NativeStopped(Exception):
+    """The native core met an error in a run stepped from Python (an "accumulator" entry's run_cycle): its
+    message; the caller reruns on the Python core, which says it in its own terms."""
 
 
 def native_entry(kind: str) -> Callable | None:

@@ -39,7 +39,9 @@ from ..io.data import mix_path, shipped_mixes
 from ..errors import HipwearError, HipwearWarning, ParameterError
 from ..model.limits import FIELD_SOLVE_ITERATIONS, check_run_work
 from ..model.mesh import CupMesh, mesh_size
+from ..model.laws import BUILTIN_LAWS
 from ..model.parameters import Parameters
+from ..model.simulation import NativeStopped, native_entry
 from ..model.sums import weighted_sum
 from ..io.config import read_toml
 from ..io.files import resolve_in
@@ -164,7 +166,7 @@ def simulate_mix(mix: Mix, params: Parameters | None = None, *, years: float = 1
         with warnings.catch_warnings():          # said once below, with the activity's name
             warnings.simplefilter("ignore", HipwearWarning)
             res = simulate(act, params.replace(cycle_period=act.period), cycles=mix.events[name] * years,
-                           steps_per_cycle=steps_per_cycle, mesh=mesh)
+                           steps_per_cycle=steps_per_cycle)   # the C core where it runs; the mesh the shared one
         said += [f"{name}: {w}" for w in res.warnings]
         results[name] = res
         depth[name] = {law: res.wear_depth(law) for law in res.laws}
@@ -211,30 +213,88 @@ def _mix_long_term(mix: Mix, acts: dict[str, Activity], params: Parameters, mesh
     n = math.ceil(years / every - 1e-9)
     interval = years / n
     prm = params.replace(contact_model="worn_elastic_foundation", update_interval=0.0)
-    accs, samples = {}, {}
+    samples = {}
     for name, act in acts.items():
         a = act.for_side(prm.side)
         t, loads, omegas = a.samples(steps_per_cycle)
         samples[name] = (np.diff(np.append(t, t[0] + a.period)), loads, omegas)
-        accs[name] = WearAccumulator(prm.replace(cycle_period=a.period), mesh=mesh, geometry_law=geometry_law,
-                                     cycles_per_period=mix.events[name] * interval)
+    accs = _mix_accumulators(mix, acts, prm, mesh, interval, geometry_law, native=True)
+    try:
+        try:
+            history = _mix_intervals(accs, samples, mesh, n, interval, geometry_law)
+        except NativeStopped:   # the native core met an error: the Python core reruns the mix and says it its way
+            _close(accs)
+            accs = _mix_accumulators(mix, acts, prm, mesh, interval, geometry_law, native=False)
+            history = _mix_intervals(accs, samples, mesh, n, interval, geometry_law)
+        first = next(iter(accs.values()))
+        depth = {name: {law: acc.wear_depth[i].copy() for i, law in enumerate(acc.law_names)}
+                 for name, acc in accs.items()}
+        refs = collect(*(acc.references(acts[name].references) for name, acc in accs.items()), mix.references)
+        said = [f"{name}: {m}" for name, acc in accs.items() for m in acc.notices]
+    finally:
+        _close(accs)
+    out = MixResult(mix, years, params, mesh, first.law_names, depth, refs, said, history=history)
+    _say_worn_through(out)
+    return out
+
+
+class _PythonCycles:
+    """A WearAccumulator stepped a cycle at a time, as hipwear.fmi.native_core.NativeCycles is."""
+
+    def __init__(self, acc: WearAccumulator) -> None:
+        self.acc = acc
+        self.law_names, self.law_index, self.references = acc.law_names, acc.law_index, acc.references
+
+    wear_depth = property(lambda self: self.acc.wear_depth)
+    notices = property(lambda self: self.acc.notices)
+
+    def set_geometry(self, depth: NDArray[np.float64]) -> None:
+        self.acc.run_state.geometry_depth = depth.copy()
+
+    def run_cycle(self, dts: NDArray, loads: NDArray, omegas: NDArray) -> None:
+        for j in range(len(dts)):
+            self.acc.step(float(dts[j]), loads[j], omegas[j])
+
+    def close(self) -> None:
+        pass
+
+
+def _mix_accumulators(mix: Mix, acts: dict[str, Activity], prm: Parameters, mesh: CupMesh, interval: float,
+                      geometry_law: str, native: bool) -> dict:
+    """Each activity's accumulator of the mix's geometry update: the native core's where it runs them
+    (native), else the Python core's WearAccumulator."""
+    opened: dict = {}
+    make = native_entry("accumulator") if native else None
+    for name, act in acts.items():
+        p, cycles = prm.replace(cycle_period=act.period), mix.events[name] * interval
+        acc = make(p, list(BUILTIN_LAWS), cycles, geometry_law) if make is not None else "Python core asked for"
+        if isinstance(acc, str):   # one activity the native core does not run: all on the Python core
+            _close(opened)
+            return {n: _PythonCycles(WearAccumulator(prm.replace(cycle_period=a.period), mesh=mesh,
+                                                     geometry_law=geometry_law,
+                                                     cycles_per_period=mix.events[n] * interval))
+                    for n, a in acts.items()}
+        opened[name] = acc
+    return opened
+
+
+def _close(accs: dict) -> None:
+    for acc in accs.values():
+        acc.close()
+
+
+def _mix_intervals(accs: dict, samples: dict, mesh: CupMesh, n: int, interval: float, geometry_law: str) -> list:
+    """The update intervals: every activity's cycle on the surface they all wore, the history row after each."""
     first = next(iter(accs.values()))
     g = first.law_index(geometry_law)
     history = []
     for k in range(n):
         worn = np.sum([acc.wear_depth[g] for acc in accs.values()], axis=0)   # all activities so far
         for name, acc in accs.items():
-            acc.run_state.geometry_depth = worn.copy()                           # the surface they all wore
-            dts, loads, omegas = samples[name]
-            for j in range(len(dts)):
-                acc.step(float(dts[j]), loads[j], omegas[j])
+            acc.set_geometry(worn)                                              # the surface they all wore
+            acc.run_cycle(*samples[name])
         total = {law: weighted_sum(np.sum([acc.wear_depth[i] for acc in accs.values()], axis=0), mesh.area)
                  for i, law in enumerate(first.law_names)}
         history.append({"years": (k + 1) * interval, "wear_volume_m3": total})
-    depth = {name: {law: acc.wear_depth[i].copy() for i, law in enumerate(acc.law_names)}
-             for name, acc in accs.items()}
-    refs = collect(*(acc.references(acts[name].references) for name, acc in accs.items()), mix.references)
-    said = [f"{name}: {m}" for name, acc in accs.items() for m in acc.notices]
-    out = MixResult(mix, years, params, mesh, first.law_names, depth, refs, said, history=history)
-    _say_worn_through(out)
-    return out
+    return history
+
