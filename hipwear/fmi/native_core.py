@@ -10,7 +10,8 @@ step; the property tests hold it equal to the Python core (hipwear.model), which
 reference and the fallback where nothing compiles.
 
 Importing this module installs `run` as the model's native core (hipwear.model.simulation.
-set_native_core), with `run_trial` as its whole-trial run (hipwear.model.trial.simulate_trial's);
+set_native_core), with `run_trial` as its whole-trial run (hipwear.model.trial.simulate_trial's) and
+`open_cycles` as an accumulator stepped a cycle at a time (hipwear.studies.mix's geometry update);
 nothing is compiled until a run asks for it. HIPWEAR_NATIVE=off keeps every run on the Python core."""
 from __future__ import annotations
 

@@ -314,22 +314,30 @@ def simulate(activity: Activity, params: Parameters | None = None, *, cycles: fl
 
 def _native(params, laws, cycles_per_period, geometry_law, dts, loads, omegas, cycles_simulated, progress,
             backend: str, mesh, threads: int | None = None):
-    """The native core's finished run, or None where the backend is the Python core's, a mesh is given, or
-    the native core does not run the case (refused for backend 'native')."""
-    if backend not in ("auto", "native"):
-        return None
+    """The native core's finished run, or None where the Python core runs it (native_run)."""
     names = [get_law(n).name for n in (laws or BUILTIN_LAWS)]
     geometry = geometry_law if geometry_law is not None else default_geometry_law(names)
-    core = native_entry("cycles") if mesh is None else None
+    return native_run("cycles", backend, mesh, lambda core: core(
+        params, names, cycles_per_period, geometry, dts, loads, omegas, int(cycles_simulated), progress, threads),
+        f"geometry law {geometry!r} is not among the laws" if geometry not in names else "")
+
+
+def native_run(kind: str, backend: str, mesh, call: Callable, why_not: str = ""):
+    """call(the native core's `kind` entry)'s finished run, or None where the backend is the Python core's,
+    a mesh is given, why_not says why not, or the native core does not run the case (its line): refused
+    with that reason for backend 'native', unless the native core stopped on an error (the Python core
+    then runs the case and says it in its own terms)."""
+    if backend not in ("auto", "native"):
+        return None
+    core = native_entry(kind) if mesh is None else None
     if mesh is not None:
         why = "a mesh is given (the native core builds its own)"
     elif core is None:
         why = "no native core is installed (hipwear.model.simulation.set_native_core(None) was called)"
-    elif geometry not in names:
-        why = f"geometry law {geometry!r} is not among the laws"
+    elif why_not:
+        why = why_not
     else:
-        out = core(params, names, cycles_per_period, geometry, dts, loads, omegas, int(cycles_simulated),
-                   progress, threads)
+        out = call(core)
         if not isinstance(out, str):
             return out
         why = out

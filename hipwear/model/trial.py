@@ -32,7 +32,7 @@ from .laws import BUILTIN_LAWS, get_law
 from .limits import check_run_work
 from .mesh import CupMesh, mesh_size
 from .parameters import Parameters
-from .simulation import check_core, native_entry
+from .simulation import check_core, native_run
 from .sums import weighted_sum
 
 #: a cycle start within this of a sample time [s] (plus 1e-6 of the step) is taken to be at it
@@ -259,25 +259,11 @@ def simulate_trial(trial: Trial, params: Parameters | None = None, *, laws: Sequ
 
 def _native(tr: Trial, params: Parameters, names: list[str], cycles_per_period: float, starts: set, mesh,
             progress, backend: str, threads: int | None):
-    """The native core's finished trial, or None where the Python core runs it (refused for 'native')."""
-    if backend not in ("auto", "native"):
-        return None
-    core = native_entry("trial") if mesh is None else None
-    geometry = default_geometry_law(names)
-    if mesh is not None:
-        why = "a mesh is given (the native core builds its own)"
-    elif core is None:
-        why = "no native core is installed (hipwear.model.simulation.set_native_core(None) was called)"
-    else:
-        marks = np.array([k in starts for k in range(tr.steps)], dtype=np.intc)
-        out = core(params, names, cycles_per_period, geometry, float(tr.time[0]), np.diff(tr.time), tr.load[:-1],
-                   tr.omega[:-1], marks, progress, threads)
-        if not isinstance(out, str):
-            return out
-        why = out
-    if backend == "native" and not why.startswith("the native core stopped"):
-        raise ParameterError("backend", backend, f"'auto', 'numba' or 'numpy' here: {why}")
-    return None   # the Python core runs it (and says in its own terms what stopped the native one)
+    """The native core's finished trial, or None where the Python core runs it (simulation.native_run)."""
+    marks = np.array([k in starts for k in range(tr.steps)], dtype=np.intc)
+    return native_run("trial", backend, mesh, lambda core: core(
+        params, names, cycles_per_period, default_geometry_law(names), float(tr.time[0]), np.diff(tr.time),
+        tr.load[:-1], tr.omega[:-1], marks, progress, threads))
 
 
 class _PythonTrial:

@@ -288,12 +288,14 @@ def _mix_intervals(accs: dict, samples: dict, mesh: CupMesh, n: int, interval: f
     first = next(iter(accs.values()))
     g = first.law_index(geometry_law)
     history = []
+    wear = [acc.wear_depth for acc in accs.values()]   # each activity's (laws x n), read once an interval
     for k in range(n):
-        worn = np.sum([acc.wear_depth[g] for acc in accs.values()], axis=0)   # all activities so far
+        worn = np.sum([w[g] for w in wear], axis=0)     # all activities so far
         for name, acc in accs.items():
-            acc.set_geometry(worn)                                              # the surface they all wore
+            acc.set_geometry(worn)                      # the surface they all wore
             acc.run_cycle(*samples[name])
-        total = {law: weighted_sum(np.sum([acc.wear_depth[i] for acc in accs.values()], axis=0), mesh.area)
+        wear = [acc.wear_depth for acc in accs.values()]
+        total = {law: weighted_sum(np.sum([w[i] for w in wear], axis=0), mesh.area)
                  for i, law in enumerate(first.law_names)}
         history.append({"years": (k + 1) * interval, "wear_volume_m3": total})
     return history
